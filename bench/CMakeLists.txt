@@ -1,0 +1,11 @@
+# Google Benchmark binaries (Release). Run them all with scripts/bench.sh.
+file(GLOB THROWMAP_BENCHES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
+foreach(src ${THROWMAP_BENCHES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE throwmap::core benchmark::benchmark PkgConfig::FCL)
+  target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/core/src)
+  target_include_directories(${name} SYSTEM PRIVATE ${BULLET_INCLUDE_DIRS})
+  target_compile_definitions(${name} PRIVATE THROWMAP_ASSETS_DIR="${THROWMAP_ASSETS_DIR}")
+  throwmap_warnings(${name})
+endforeach()

@@ -1,0 +1,14 @@
+# throwmap_core: model, kinematics, collision, SRM, planning, simulation. No network, no GL.
+file(GLOB_RECURSE THROWMAP_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(throwmap_core STATIC ${THROWMAP_CORE_SOURCES})
+add_library(throwmap::core ALIAS throwmap_core)
+target_include_directories(throwmap_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                                         PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_include_directories(throwmap_core SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS} ${NANOFLANN_INCLUDE_DIR})
+target_link_libraries(throwmap_core
+  PUBLIC Eigen3::Eigen Threads::Threads
+  PRIVATE throwmap_bullet assimp::assimp nlohmann_json::nlohmann_json ${urdfdom_LIBRARIES} throwmap_tinyxml)
+target_compile_definitions(throwmap_core PRIVATE
+  THROWMAP_ASSETS_DIR="${THROWMAP_ASSETS_DIR}"
+  THROWMAP_VERSION="${PROJECT_VERSION}")
+throwmap_warnings(throwmap_core)

@@ -1,0 +1,33 @@
+// Loading a URDF (urdfdom) with its meshes (assimp) into a constant Model.
+#pragma once
+
+#include <filesystem>
+#include <map>
+#include <string>
+
+#include "throwmap/model.hpp"
+
+namespace throwmap {
+
+struct ModelLoadOptions {
+  // package://NAME/rest resolves to package_dirs[NAME]/rest when given, else to the
+  // first ancestor directory of the URDF named NAME (or containing package.xml for NAME).
+  std::map<std::string, std::filesystem::path> package_dirs;
+  bool load_visual_meshes = true;
+  bool load_collision_meshes = true;
+};
+
+// Throws InputError naming the element (file, link, joint, mesh) on any problem:
+// missing or unparsable file, unknown joint type, missing mesh, non-finite numbers,
+// non-positive sizes, a second root, a closed loop.
+Model load_model(const std::filesystem::path& urdf_path, const ModelLoadOptions& options = {});
+
+// Same, from URDF text; relative mesh paths resolve against `base_dir`.
+Model load_model_from_string(const std::string& urdf_xml, const std::filesystem::path& base_dir,
+                             const ModelLoadOptions& options = {});
+
+// The shipped Hubo KHR-4 model (assets/hubo_khr4/hubo_khr4.urdf).
+std::filesystem::path default_assets_dir();
+std::filesystem::path hubo_urdf_path();
+
+}  // namespace throwmap
