@@ -1,0 +1,3 @@
+this is not XML at all {
+  <robot name="x"
+    garbage ]]> &&& <<< no closing
