@@ -224,6 +224,47 @@ inline Inertial published_inertial(const json& l, const Vec3& anchor) {
 inline Vec3 mirror_y(const Vec3& v) { return {v.x, -v.y, v.z}; }
 inline Box mirror_y(const Box& b) { return {{b.min.x, -b.max.y, b.min.z}, {b.max.x, -b.min.y, b.max.z}}; }
 
+// Adds the finger phalanges (right-hand numbers) to the palm inertial as point masses:
+// m = m_palm + sum m_i, c = (m_palm c_palm + sum m_i p_i) / m, and about c
+// I = I_palm + m_palm S(c_palm - c) + sum m_i S(p_i - c), S(d) = |d|^2 E - d d^T.
+inline void add_finger_masses(const json& fingers, Inertial& in) {
+  std::vector<std::pair<double, Vec3>> points;
+  const auto& spacing = fingers["joint_spacing_along_finger_m"];
+  const double k2 = spacing["knuckle1_to_knuckle2"].get<double>();
+  const double k3 = spacing["knuckle1_to_knuckle3"].get<double>();
+  const double tip = spacing["knuckle1_to_tip"].get<double>();
+  const double mids[3] = {0.5 * k2, 0.5 * (k2 + k3), 0.5 * (k3 + tip)};
+  auto add_finger = [&](const Vec3& base, Vec3 axis) {
+    axis = (1.0 / std::sqrt(dot(axis, axis))) * axis;
+    for (std::size_t k = 0; k < 3; ++k)
+      points.emplace_back(fingers["phalanx_masses_kg"][k].get<double>(), base + mids[k] * axis);
+  };
+  for (const char* f : {"index", "middle", "ring", "pinky"})
+    add_finger(vec3_of(fingers["four_finger_base_points"][f]), vec3_of(fingers["finger_long_axis_at_zero"]["four_fingers"]));
+  add_finger(vec3_of(fingers["thumb_base_point"]), vec3_of(fingers["finger_long_axis_at_zero"]["thumb"]));
+
+  double m = in.mass;
+  Vec3 mc = in.mass * in.com;
+  for (const auto& [mi, p] : points) {
+    m += mi;
+    mc = mc + mi * p;
+  }
+  const Vec3 c = (1.0 / m) * mc;
+  auto add_point = [&](double mi, const Vec3& d) {
+    in.I[0] += mi * (d.y * d.y + d.z * d.z);
+    in.I[1] -= mi * d.x * d.y;
+    in.I[2] -= mi * d.x * d.z;
+    in.I[3] += mi * (d.x * d.x + d.z * d.z);
+    in.I[4] -= mi * d.y * d.z;
+    in.I[5] += mi * (d.x * d.x + d.y * d.y);
+  };
+  add_point(in.mass, in.com - c);
+  for (const auto& [mi, p] : points) add_point(mi, p - c);
+  in.mass = m;
+  in.com = c;
+  in.published_inertia = false;
+}
+
 // Builds everything but the meshes themselves.
 inline Model build_model(const json& facts) {
   Model model;
@@ -262,13 +303,15 @@ inline Model build_model(const json& facts) {
       const auto& I = p["inertia_about_com"];
       in.I = {I[0].get<double>(), I[1].get<double>(), I[2].get<double>(),
               I[4].get<double>(), I[5].get<double>(), I[8].get<double>()};
+      add_finger_masses(hands["fingers"], in);
       if (left) {
         in.com = mirror_y(in.com);
         in.I[1] = -in.I[1];
         in.I[4] = -in.I[4];
       }
-      in.published_inertia = true;
-      in.source = left ? "published palm (hands.palm), mirrored y" : "published palm (hands.palm)";
+      in.source = std::string("published palm (hands.palm") + (left ? ", mirrored y" : "") +
+                  ") plus the 15 published phalanx masses as point masses along each finger's long axis "
+                  "(segment midpoints of hands.fingers.joint_spacing_along_finger_m), combined by the parallel-axis theorem";
       link.inertial = in;
     }
 

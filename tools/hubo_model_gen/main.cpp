@@ -121,7 +121,7 @@ std::string urdf_text(const Model& model) {
       const Inertial& in = *l.inertial;
       s += "    <inertial>\n";
       s += "      <origin xyz=\"" + derived3(in.com) + "\" rpy=\"0 0 0\"/>\n";
-      s += "      <mass value=\"" + exact(in.mass) + "\"/>\n";
+      s += "      <mass value=\"" + (in.published_inertia ? exact(in.mass) : derived(in.mass)) + "\"/>\n";
       s += "      <inertia ixx=\"" + inertia_number(in, 0) + "\" ixy=\"" + inertia_number(in, 1) + "\" ixz=\"" +
            inertia_number(in, 2) + "\" iyy=\"" + inertia_number(in, 3) + "\" iyz=\"" + inertia_number(in, 4) +
            "\" izz=\"" + inertia_number(in, 5) + "\"/>\n";
@@ -252,13 +252,14 @@ std::string readme_text(const Model& model, const MeshReport& rep) {
   r << "## Chosen values (not in the facts)\n\n"
        "### Inertials\n\n| link | mass [kg] | how |\n|---|---|---|\n";
   for (const auto& l : model.links)
-    if (l.inertial && l.inertial->source != "published") r << "| " << l.name << " | " << exact(l.inertial->mass) << " | " << l.inertial->source << " |\n";
+    if (l.inertial && l.inertial->source != "published") r << "| " << l.name << " | " << derived(l.inertial->mass) << " | " << l.inertial->source << " |\n";
   r << "\nHead 0.8 kg: the Jaemi head is a two-camera pan-tilt shell of about 19 x 19 x 17 cm, so somewhat under a\n"
        "kilogram; Neck / NeckPR / foot bases are small brackets and plates whose mass the facts fold into the\n"
        "neighbouring links, so 0.05 kg each keeps them physically valid (non-zero, positive-definite) without\n"
-       "shifting the total mass noticeably. The hands use the published palm inertial (0.164998 kg, mirrored\n"
-       "for the left) as the whole hand's; the finger phalanges (5 x (0.012 + 0.006 + 0.01) kg = 0.14 kg per hand\n"
-       "in the facts) are not added, so each hand is 0.165 kg rather than about 0.305 kg.\n\n"
+       "shifting the total mass noticeably. Each hand is one rigid link (fingers closed on the ball): the published\n"
+       "palm inertial (0.164998 kg, mirrored for the left) plus the 15 phalanges (5 x (0.012 + 0.006 + 0.01) kg =\n"
+       "0.14 kg) as point masses at their segment midpoints, 0.305 kg in all, so the shoulder torques of a throw\n"
+       "see the whole hand.\n\n"
        "### Actuators\n\n"
        "URDF `<limit effort velocity>` and `actuators.json` use the published values where there are any: the\n"
        "right arm by name, the left arm as the mirror of the right (`actuators.left_arm`), the legs by type\n"
