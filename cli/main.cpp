@@ -11,7 +11,8 @@
 namespace throwmap::cli {
 
 const Model& load_selected_model(const GlobalOptions& global) {
-  static const Model model = load_model(global.model_path.empty() ? hubo_urdf_path() : global.model_path);
+  static const Model model =
+      load_model(global.model_path.empty() ? hubo_urdf_path() : std::filesystem::path(global.model_path));
   return model;
 }
 
@@ -40,6 +41,8 @@ int main(int argc, char** argv) {
   cli::register_model_commands(app, global);
   cli::register_collide_command(app, global);
   cli::register_srm_commands(app, global);
+  cli::register_plan_command(app, global);
+  cli::register_simulate_command(app, global);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -23,6 +23,7 @@ BUILD_PKGS=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libpng-dev libstb-dev libegl-dev libgles-dev libgl1-mesa-dri libegl-mesa0
   curl python3
+  wrk clang libclang-rt-14-dev
 )
 
 export DEBIAN_FRONTEND=noninteractive

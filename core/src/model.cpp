@@ -44,6 +44,11 @@ std::optional<int> Model::find_q(const std::string& joint_name) const {
   return joints[*j].q_index;
 }
 
+VecX Model::home_configuration() const {
+  const auto it = named_poses.find("home");
+  return it == named_poses.end() ? zero_configuration() : it->second;
+}
+
 VecX Model::lower_limits() const {
   VecX v(nq());
   for (int i = 0; i < nq(); ++i) v[i] = q_joint(i).lower;

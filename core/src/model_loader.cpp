@@ -6,6 +6,7 @@
 #include <urdf_parser/urdf_parser.h>
 
 #include <assimp/Importer.hpp>
+#include <nlohmann/json.hpp>
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -380,6 +381,33 @@ Model build(const urdf::ModelInterface& u, Context& ctx, const std::string& sour
   return model;
 }
 
+// poses.json: {"poses": {"home": {"joints": {"RSR": -0.05, ...}, "why": "..."}}};
+// unlisted joints are 0. Every value must name a movable joint and lie within its limits.
+void load_named_poses(const fs::path& file, Model& model) {
+  const std::string where = "file '" + file.string() + "'";
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(read_file(file));
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(where, std::string("not valid JSON: ") + e.what());
+  }
+  if (!j.contains("poses") || !j["poses"].is_object()) throw InputError(where, "needs an object 'poses'");
+  for (const auto& [name, pose] : j["poses"].items()) {
+    const std::string pwhere = where + " pose '" + name + "'";
+    if (!pose.is_object() || !pose.contains("joints") || !pose["joints"].is_object())
+      throw InputError(pwhere, "needs an object 'joints'");
+    VecX q = model.zero_configuration();
+    for (const auto& [joint, value] : pose["joints"].items()) {
+      const auto qi = model.find_q(joint);
+      if (!qi) throw InputError(pwhere, "unknown or fixed joint '" + joint + "'");
+      if (!value.is_number()) throw InputError(pwhere + " joint '" + joint + "'", "must be a number");
+      q[*qi] = value.get<double>();
+    }
+    if (!model.within_limits(q)) throw InputError(pwhere, "outside the joint limits");
+    model.named_poses[name] = q;
+  }
+}
+
 Model load_from_xml(const std::string& xml, const fs::path& base_dir, const std::string& source,
                     const ModelLoadOptions& options) {
   prevalidate(xml, source);
@@ -399,7 +427,9 @@ Model load_model_from_string(const std::string& urdf_xml, const fs::path& base_d
 
 Model load_model(const fs::path& urdf_path, const ModelLoadOptions& options) {
   const fs::path base = urdf_path.has_parent_path() ? urdf_path.parent_path() : fs::path(".");
-  return load_from_xml(read_file(urdf_path), base, fs::absolute(urdf_path).lexically_normal().string(), options);
+  Model model = load_from_xml(read_file(urdf_path), base, fs::absolute(urdf_path).lexically_normal().string(), options);
+  if (const fs::path poses = base / "poses.json"; fs::exists(poses)) load_named_poses(poses, model);
+  return model;
 }
 
 }  // namespace throwmap

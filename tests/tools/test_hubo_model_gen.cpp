@@ -197,7 +197,8 @@ TEST(GenModel, ReproducesTheCommittedFilesByteForByte) {
                           " --out " + quoted(out.path / "hubo_khr4") + " --test-robots " + quoted(out.path / "data") +
                           " > " + quoted(out.path / "log.txt") + " 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << read_bytes(out.path / "log.txt");
-  expect_same_tree(out.path / "hubo_khr4", kAssets, {"source"});
+  // acm*.json are sampled by `throwmap model acm` from the generated model, not written by the generator.
+  expect_same_tree(out.path / "hubo_khr4", kAssets, {"source", "acm.json", "acm_mesh.json"});
   expect_same_tree(out.path / "data" / "mesh_only_arm" / "meshes", kTestData / "mesh_only_arm" / "meshes");
 }
 

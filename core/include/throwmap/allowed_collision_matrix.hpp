@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "throwmap/collision_mode.hpp"
 #include "throwmap/model.hpp"
 
 namespace throwmap {
@@ -20,6 +21,7 @@ enum class AllowReason : std::uint8_t {
   kAlways,        // in collision in every sampled configuration
   kNoGeometry,    // a link without geometry in this mode
   kUser,          // allowed by the caller
+  kDefault,       // in collision at the home pose and in most samples (structural proxy overlap)
 };
 const char* to_string(AllowReason r);
 
@@ -60,10 +62,11 @@ AllowedCollisionMatrix load_acm(const Model& model, const std::filesystem::path&
                                 std::uint64_t expect_hash = 0);
 
 // The shipped ACM: acm.json next to the model's URDF.
-std::filesystem::path default_acm_path(const Model& model);
+std::filesystem::path default_acm_path(const Model& model, CollisionMode mode = CollisionMode::kProxy);
 // That file when it exists, parses and carries model.hash(); otherwise nullopt and
 // `why` says what was wrong (callers fall back to adjacent_acm and warn).
-std::optional<AllowedCollisionMatrix> try_load_default_acm(const Model& model, std::string& why);
+std::optional<AllowedCollisionMatrix> try_load_default_acm(const Model& model, std::string& why,
+                                                            CollisionMode mode = CollisionMode::kProxy);
 
 // Model hashes are written as 16 lower-case hex digits ("0x" prefix-free).
 std::string hash_to_hex(std::uint64_t hash);

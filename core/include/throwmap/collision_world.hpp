@@ -10,17 +10,12 @@
 #include <vector>
 
 #include "throwmap/allowed_collision_matrix.hpp"
+#include "throwmap/collision_mode.hpp"
 #include "throwmap/kinematics.hpp"
 #include "throwmap/model.hpp"
 
 namespace throwmap {
 
-enum class CollisionMode {
-  kProxy,  // the URDF <collision> primitives (meshes as convex hulls), inflated
-  kMesh,   // the high-poly <visual> shells, triangle against triangle
-};
-const char* to_string(CollisionMode mode);
-CollisionMode collision_mode_from_string(const std::string& s);  // "proxy" | "mesh"; throws InputError
 
 // How a collision mesh becomes a proxy when a URDF gives only meshes for collision.
 enum class MeshProxyFit {

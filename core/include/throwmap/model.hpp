@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -91,7 +92,14 @@ struct Model {
   std::optional<int> find_q(const std::string& joint_name) const;
   const Joint& q_joint(int qi) const { return joints[q_joints[qi]]; }
 
+  // Named configurations from the `poses.json` beside the URDF (like SRDF group states);
+  // not part of hash(): they change no geometry.
+  std::map<std::string, VecX> named_poses;
+
   VecX zero_configuration() const { return VecX::Zero(nq()); }
+  // The rest pose every default starts from (static joints of a map, a plan's initial
+  // pose): named_poses["home"] when the model has one, else the zero pose.
+  VecX home_configuration() const;
   // Joint limits in q order (continuous joints: -inf, +inf).
   VecX lower_limits() const;
   VecX upper_limits() const;

@@ -17,6 +17,7 @@ struct ModelLoadOptions {
   bool load_collision_meshes = true;
 };
 
+// A `poses.json` beside the URDF adds named configurations (Model::named_poses).
 // Throws InputError naming the element (file, link, joint, mesh) on any problem:
 // missing or unparsable file, unknown joint type, missing mesh, non-finite numbers,
 // non-positive sizes, a second root, a closed loop.

@@ -1,0 +1,174 @@
+// `throwmap simulate`: execute a throw plan in the Bullet simulation (issue #5), write
+// the result JSON and the joint time series CSV; optionally a Monte Carlo landing scatter.
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "commands.hpp"
+#include "throwmap/actuator_limits.hpp"
+#include "throwmap/error.hpp"
+#include "throwmap/throw_simulation.hpp"
+
+namespace throwmap::cli {
+
+namespace {
+
+struct SimulateArgs {
+  std::string plan;
+  bool ideal = false;
+  std::string dt = "0.001";
+  std::string interpolation = "linear";
+  std::string bandwidth = "20";
+  std::string damping = "1";
+  std::vector<std::string> kp, kd;
+  std::string feedforward;
+  std::string drag = "0";
+  std::string time_cap = "0";
+  std::string record_every = "1";
+  std::string monte_carlo = "0";
+  std::string seed = "1";
+  std::string jitter_ms = "2";
+  std::string noise_rad = "0.002";
+  bool series = false;
+  std::string out;
+  std::string csv;
+};
+
+double number(const std::string& flag, const std::string& text) {
+  double v = 0;
+  const auto r = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (r.ec != std::errc() || r.ptr != text.data() + text.size() || !std::isfinite(v))
+    throw InputError(flag, "'" + text + "' is not a finite number");
+  return v;
+}
+
+long integer(const std::string& flag, const std::string& text) {
+  long v = 0;
+  const auto r = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (r.ec != std::errc() || r.ptr != text.data() + text.size() || v < 0)
+    throw InputError(flag, "'" + text + "' is not a non-negative integer");
+  return v;
+}
+
+// "--kp 500" sets every joint, "--kp RSP=800" one joint; applied in order over `base`.
+VecX gains(const Model& model, const std::string& flag, const std::vector<std::string>& specs, const VecX& base) {
+  VecX g = base;
+  for (const std::string& s : specs) {
+    const auto eq = s.find('=');
+    if (eq == std::string::npos) {
+      g.setConstant(number(flag, s));
+      continue;
+    }
+    const std::string name = s.substr(0, eq);
+    const auto qi = model.find_q(name);
+    if (!qi) throw InputError(flag, "'" + name + "' is not a movable joint");
+    g[*qi] = number(flag, s.substr(eq + 1));
+  }
+  return g;
+}
+
+std::string read_file(const std::string& path) {
+  if (path == "-") {
+    std::stringstream ss;
+    ss << std::cin.rdbuf();
+    return ss.str();
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError("--plan", "cannot open '" + path + "'");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+void run(const SimulateArgs& a, const GlobalOptions& global) {
+  const Model& model = load_selected_model(global);
+  const CommandTrajectory tr = command_trajectory_from_json(read_file(a.plan));
+  SimulationOptions o;
+  o.dt = number("--dt", a.dt);
+  o.interpolation = interpolation_from_string(a.interpolation);
+  o.bandwidth_hz = number("--bandwidth", a.bandwidth);
+  o.damping_ratio = number("--damping", a.damping);
+  o.ideal = a.ideal;
+  // Ideal actuators track with computed torque unless told otherwise.
+  o.feedforward = a.feedforward.empty() ? (a.ideal ? Feedforward::kInverseDynamics : Feedforward::kNone)
+                                        : feedforward_from_string(a.feedforward);
+  o.drag_coefficient = number("--drag", a.drag);
+  o.time_cap = number("--time-cap", a.time_cap);
+  o.record_every = static_cast<int>(integer("--record-every", a.record_every));
+  const ActuatorLimits limits = default_actuator_limits(model);
+  if (!a.kp.empty() || !a.kd.empty()) {
+    // Start from the default gains, then apply the flags.
+    SimulationOptions probe = o;
+    probe.time_cap = o.dt;
+    probe.record_every = 0;
+    const SimulationResult defaults = simulate_throw(model, limits, tr, probe);
+    o.kp = gains(model, "--kp", a.kp, defaults.kp);
+    o.kd = gains(model, "--kd", a.kd, defaults.kd);
+  }
+  const SimulationResult r = simulate_throw(model, limits, tr, o);
+  nlohmann::ordered_json j = nlohmann::ordered_json::parse(to_json(r, a.series));
+  j["options"] = {{"dt", o.dt},
+                  {"interpolation", to_string(o.interpolation)},
+                  {"bandwidth_hz", o.bandwidth_hz},
+                  {"damping_ratio", o.damping_ratio},
+                  {"feedforward", to_string(o.feedforward)},
+                  {"ideal", o.ideal},
+                  {"drag_coefficient", o.drag_coefficient},
+                  {"ball_radius", o.ball_radius},
+                  {"ball_mass", o.ball_mass}};
+  const long runs = integer("--monte-carlo", a.monte_carlo);
+  if (runs > 0) {
+    MonteCarloOptions mc;
+    mc.runs = static_cast<int>(std::min(runs, 1000000L));
+    mc.seed = static_cast<std::uint64_t>(integer("--seed", a.seed));
+    mc.release_jitter_s = number("--release-jitter-ms", a.jitter_ms) * 1e-3;
+    mc.tracking_noise_rad = number("--tracking-noise-rad", a.noise_rad);
+    mc.threads = global.threads;
+    j["monte_carlo"] = nlohmann::ordered_json::parse(to_json(simulate_monte_carlo(model, limits, tr, o, mc)));
+    j["monte_carlo"]["seed"] = mc.seed;
+    j["monte_carlo"]["release_jitter_s"] = mc.release_jitter_s;
+    j["monte_carlo"]["tracking_noise_rad"] = mc.tracking_noise_rad;
+  }
+  write_output(a.out, j.dump(2));
+  if (!a.csv.empty()) {
+    std::ofstream csv(a.csv, std::ios::binary);
+    if (!csv) throw InputError("--csv", "cannot open '" + a.csv + "' for writing");
+    csv << time_series_csv(r);
+  }
+  std::cerr << "simulate: " << to_string(r.status) << (r.message.empty() ? "" : " (" + r.message + ")");
+  if (r.landed) std::cerr << ", landed at (" << r.landing_p_W.x() << ", " << r.landing_p_W.y() << ")";
+  if (r.landed && tr.target_W.allFinite()) std::cerr << ", " << r.landing_error << " m from the target";
+  std::cerr << ", " << r.torque_events.size() << " torque events, " << r.real_time_factor << "x real time\n";
+}
+
+}  // namespace
+
+void register_simulate_command(CLI::App& app, GlobalOptions& global) {
+  auto args = std::make_shared<SimulateArgs>();
+  CLI::App* cmd = app.add_subcommand("simulate", "Execute a throw plan in Bullet physics (PD servo, ball flight)");
+  cmd->add_option("--plan", args->plan, "Command trajectory JSON (docs/simulation.md), '-' for stdin")->required();
+  cmd->add_flag("--ideal", args->ideal, "Unlimited torque and velocity (and inverse-dynamics feedforward by default)");
+  cmd->add_option("--dt", args->dt, "Internal step [s] (default 0.001; T_r must be a multiple)");
+  cmd->add_option("--interpolation", args->interpolation, "Command interpolation: linear | zoh (default linear)");
+  cmd->add_option("--bandwidth", args->bandwidth, "Servo natural frequency for the default gains [Hz] (default 20)");
+  cmd->add_option("--damping", args->damping, "Servo damping ratio for the default gains (default 1)");
+  cmd->add_option("--kp", args->kp, "Position gain [N m/rad]: VALUE for all joints or NAME=VALUE (repeatable)");
+  cmd->add_option("--kd", args->kd, "Velocity gain [N m s/rad]: VALUE or NAME=VALUE (repeatable)");
+  cmd->add_option("--feedforward", args->feedforward, "none | gravity | inverse_dynamics (default none; --ideal: inverse_dynamics)");
+  cmd->add_option("--drag", args->drag, "Drag coefficient C_d of the ball (0 = no drag; a racquetball ~0.5)");
+  cmd->add_option("--time-cap", args->time_cap, "Stop at this time [s] (default: last command + 3 s)");
+  cmd->add_option("--record-every", args->record_every, "Record every N internal steps (default 1)");
+  cmd->add_option("--monte-carlo", args->monte_carlo, "Also run N noisy repetitions and report the landing scatter");
+  cmd->add_option("--seed", args->seed, "Monte Carlo seed (default 1)");
+  cmd->add_option("--release-jitter-ms", args->jitter_ms, "Monte Carlo release-time std dev [ms] (default 2)");
+  cmd->add_option("--tracking-noise-rad", args->noise_rad, "Monte Carlo command noise std dev per tick [rad] (default 0.002)");
+  cmd->add_flag("--series", args->series, "Include the joint time series in the JSON too");
+  cmd->add_option("--out", args->out, "Result JSON (default stdout)");
+  cmd->add_option("--csv", args->csv, "Time series CSV");
+  cmd->callback([args, &global]() { run(*args, global); });
+}
+
+}  // namespace throwmap::cli

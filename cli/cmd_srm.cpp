@@ -1,0 +1,343 @@
+// `throwmap srm build|info|export|slice`: sparse reachable maps (paper II-B).
+#include <unistd.h>
+
+#include <charconv>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "collision_cli.hpp"
+#include "commands.hpp"
+#include "throwmap/error.hpp"
+#include "throwmap/sparse_reachable_map.hpp"
+#include "throwmap/srm_cache.hpp"
+#include "throwmap/srm_export.hpp"
+#include "throwmap/srm_file.hpp"
+
+namespace throwmap::cli {
+
+namespace {
+
+using nlohmann::json;
+
+struct BuildArgs {
+  std::string chain_base = "Torso";
+  std::string chain_tip = "rightHandGrasp";
+  std::string tip_point;
+  std::vector<std::string> active;
+  std::string static_json;
+  std::string samples = "1000000";
+  std::string seed = "1";
+  std::string mode = "proxy";
+  std::string inflation = "0.05";
+  std::string acm;
+  std::string out;
+  std::string cache_dir;
+  bool json = false;
+};
+
+struct InfoArgs {
+  std::string file;
+  bool json = false;
+};
+
+struct ExportArgs {
+  std::string file;
+  std::string format = "json";
+  std::string color = "manipulability";
+  std::string out;
+};
+
+struct SliceArgs {
+  std::string file;
+  std::string axis = "y";
+  std::string min;
+  std::string max;
+  std::string format = "csv";
+  std::string out;
+};
+
+// Numbers are parsed here (not by CLI11) so that bad ones are InputErrors: exit code 2
+// with the flag named, like every other bad input.
+double parse_double(const std::string& flag, const std::string& text) {
+  double v = 0;
+  const auto r = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (r.ec != std::errc() || r.ptr != text.data() + text.size() || !std::isfinite(v))
+    throw InputError(flag, "'" + text + "' is not a finite number");
+  return v;
+}
+
+std::uint64_t parse_u64(const std::string& flag, const std::string& text) {
+  std::uint64_t v = 0;
+  const auto r = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (r.ec != std::errc() || r.ptr != text.data() + text.size() || text.empty())
+    throw InputError(flag, "'" + text + "' is not a non-negative integer");
+  return v;
+}
+
+// Core names request fields; the CLI user knows flags.
+[[noreturn]] void rethrow_as_flag(const InputError& e) {
+  static const std::map<std::string, std::string> kFlags = {
+      {"chain_base", "--chain-base"}, {"chain_tip", "--chain-tip"}, {"active_joints", "--active"},
+      {"static_values", "--static"},  {"samples", "--samples"},     {"p_TE", "--tip-point"},
+      {"model", "--model"},           {"cache_dir", "--cache-dir"}, {"axis", "--axis"},
+      {"slice bounds", "--min/--max"}, {"mode", "--mode"},           {"color", "--color"}};
+  const auto it = kFlags.find(e.field());
+  if (it == kFlags.end()) throw e;
+  throw InputError(it->second, e.rule());
+}
+
+// A progress bar with ETA on stderr, only when stderr is a terminal.
+class ProgressBar {
+ public:
+  explicit ProgressBar(std::string label) : label_(std::move(label)), tty_(::isatty(STDERR_FILENO) == 1) {}
+  void operator()(std::uint64_t done, std::uint64_t total) {
+    if (!tty_ || total == 0) return;
+    const double f = static_cast<double>(done) / static_cast<double>(total);
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    constexpr int kWidth = 30;
+    const int filled = static_cast<int>(f * kWidth);
+    std::string bar(static_cast<std::size_t>(filled), '#');
+    bar.append(static_cast<std::size_t>(kWidth - filled), '-');
+    char eta[32] = "";
+    if (done > 0 && done < total) std::snprintf(eta, sizeof eta, "ETA %.1f s", elapsed * (1.0 / f - 1.0));
+    if (done == total) std::snprintf(eta, sizeof eta, "%.1f s", elapsed);
+    std::fprintf(stderr, "\r%s [%s] %3.0f%% %llu/%llu %-14s", label_.c_str(), bar.c_str(), 100.0 * f,
+                 static_cast<unsigned long long>(done), static_cast<unsigned long long>(total), eta);
+    if (done == total) std::fputc('\n', stderr);
+    std::fflush(stderr);
+  }
+
+ private:
+  std::string label_;
+  bool tty_;
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+};
+
+SrmRequest make_request(const BuildArgs& a) {
+  SrmRequest r;
+  r.chain_base = a.chain_base;
+  r.chain_tip = a.chain_tip;
+  if (!a.tip_point.empty()) {
+    std::vector<double> v;
+    std::stringstream ss(a.tip_point);
+    for (std::string part; std::getline(ss, part, ',');) v.push_back(parse_double("--tip-point", part));
+    if (v.size() != 3) throw InputError("--tip-point", "expected three comma-separated numbers x,y,z [m]");
+    r.p_TE = Vec3(v[0], v[1], v[2]);
+  }
+  r.active_joints = a.active;
+  if (!a.static_json.empty()) {
+    json j;
+    try {
+      j = json::parse(a.static_json);
+    } catch (const json::exception& e) {
+      throw InputError("--static", std::string("not valid JSON: ") + e.what());
+    }
+    if (!j.is_object()) throw InputError("--static", "expected an object {\"JOINT\": value, ...}");
+    for (const auto& [name, value] : j.items()) {
+      if (!value.is_number()) throw InputError("--static", "value of '" + name + "' must be a number");
+      r.static_values[name] = value.get<double>();
+    }
+  }
+  r.samples = parse_u64("--samples", a.samples);
+  if (r.samples == 0 || r.samples > kMaxSrmSamples)
+    throw InputError("--samples", "must be in [1, " + std::to_string(kMaxSrmSamples) + "]");
+  r.seed = parse_u64("--seed", a.seed);
+  return r;
+}
+
+void print_build_summary(const SparseReachableMap& map, const SrmStats& stats, bool hit, const std::string& where) {
+  const double acceptance = map.tried() ? 100.0 * static_cast<double>(map.size()) / static_cast<double>(map.tried()) : 0.0;
+  std::ostringstream out;
+  out << "srm: " << map.size() << " of " << map.tried() << " samples kept (" << acceptance << "%), "
+      << map.rejected_collision << " rejected by self-collision\n";
+  if (hit)
+    out << "srm: cache hit, nothing sampled\n";
+  else
+    out << "srm: " << stats.seconds << " s on " << stats.threads << " threads, " << stats.kept_per_second()
+        << " kept samples/s\n";
+  out << "srm: key " << hash_to_hex(map.header.request_key()) << ", written to " << where << "\n";
+  std::cout << out.str();
+}
+
+// An empty map almost always means a pair that never moves is in contact (a missing ACM).
+void warn_empty(const CollisionWorld& world, const SparseReachableMap& map) {
+  const Model& model = world.model();
+  CollisionScratch scratch(world);
+  const CollisionResult r = world.check(bind_srm(model, map.header).q_template, scratch);
+  std::cerr << "throwmap: warning: every sample collided";
+  if (r.free) {
+    std::cerr << "\n";
+    return;
+  }
+  std::cerr << "; with the active joints at 0 these pairs touch:";
+  for (std::size_t i = 0; i < r.contacts.size() && i < 8; ++i)
+    std::cerr << " " << model.links[static_cast<std::size_t>(r.contacts[i].link_a)].name << "-"
+              << model.links[static_cast<std::size_t>(r.contacts[i].link_b)].name;
+  std::cerr << (r.contacts.size() > 8 ? " ..." : "") << " (allow them in the ACM: --acm, `throwmap model acm`)\n";
+}
+
+void run_build(const GlobalOptions& global, const BuildArgs& a) {
+  if (a.out.empty() && a.cache_dir.empty()) throw InputError("--out", "give --out FILE and/or --cache-dir DIR");
+  const SrmRequest request = make_request(a);
+  CollisionOptions options;
+  try {
+    options.mode = collision_mode_from_string(a.mode);
+  } catch (const InputError& e) {
+    rethrow_as_flag(e);
+  }
+  options.inflation = parse_double("--inflation", a.inflation);
+  if (options.inflation < 0 || options.inflation > 1) throw InputError("--inflation", "must be in [0, 1]");
+  const Model& model = load_selected_model(global);
+  const CollisionWorld world(model, options, select_acm(model, a.acm, options.mode));
+  ProgressBar bar("srm build");
+  SrmBuildOptions build;
+  build.threads = global.threads;
+  build.progress = [&bar](std::uint64_t done, std::uint64_t total) { bar(done, total); };
+  SrmStats stats;
+  bool hit = false;
+  SparseReachableMap map;
+  std::string where;
+  try {
+    if (!a.cache_dir.empty()) {
+      const SrmCache cache(a.cache_dir);
+      map = build_srm_cached(world, request, cache, build, &stats, &hit);
+      where = cache.path_for(map.header).string();
+    } else {
+      map = build_srm(world, request, build, &stats);
+    }
+  } catch (const InputError& e) {
+    rethrow_as_flag(e);
+  }
+  if (map.size() == 0) warn_empty(world, map);
+  if (!a.out.empty()) {
+    save_srm(map, a.out);
+    where = where.empty() ? a.out : where + " and " + a.out;
+  }
+  if (a.json)
+    write_output("", srm_summary_json(map));
+  else
+    print_build_summary(map, stats, hit, where);
+}
+
+void run_info(const InfoArgs& a) {
+  if (a.json) {
+    write_output("", srm_summary_json(load_srm(a.file)));
+    return;
+  }
+  const SrmFileInfo info = read_srm_info(a.file);
+  const SrmHeader& h = info.header;
+  std::ostringstream out;
+  out << "file:        " << a.file << " (" << info.file_bytes << " bytes, format " << kSrmFormatVersion << ")\n"
+      << "model:       " << h.model_name << " (hash " << hash_to_hex(h.model_hash) << ", acm " << hash_to_hex(h.acm_hash)
+      << ")\n"
+      << "chain:       " << h.chain_base << " -> " << h.chain_tip << " + [" << h.p_TE.transpose() << "]\n"
+      << "active:     ";
+  for (const auto& j : h.active) out << " " << j.name << "[" << j.lower << ", " << j.upper << "]";
+  out << "\nstatic:     ";
+  std::size_t nonzero = 0;
+  for (const auto& j : h.static_joints)
+    if (j.value != 0.0) {
+      out << " " << j.name << "=" << j.value;
+      ++nonzero;
+    }
+  out << " (" << h.static_joints.size() - nonzero << " others at 0)\n"
+      << "collision:   " << to_string(h.mode) << ", inflation " << h.inflation << ", margin " << h.margin << "\n"
+      << "samples:     " << h.samples << " drawn (seed " << h.seed << "), " << info.kept << " kept, "
+      << info.rejected_collision << " rejected by self-collision\n"
+      << "key:         " << hash_to_hex(h.request_key()) << " (tool " << h.tool_version << ", sampler v"
+      << h.sampler_version << ")\n";
+  write_output("", out.str());
+}
+
+void run_export(const GlobalOptions& global, const ExportArgs& a) {
+  const SparseReachableMap map = load_srm(a.file);
+  if (a.format == "json") {
+    write_output(a.out, srm_summary_json(map));
+  } else if (a.format == "csv") {
+    write_output(a.out, srm_csv(map));
+  } else if (a.format == "ply") {
+    if (a.out.empty() || a.out == "-") throw InputError("--out", "PLY is binary: give a file");
+    std::vector<float> values;
+    try {
+      const SrmColor color = srm_color_from_string(a.color);
+      values = color == SrmColor::kJointMargin ? srm_measure(Model{}, map, color, global.threads)
+                                               : srm_measure(load_selected_model(global), map, color, global.threads);
+    } catch (const InputError& e) {
+      rethrow_as_flag(e);
+    }
+    write_output(a.out, srm_ply(map, values));
+  } else {
+    throw InputError("--format", "must be ply, csv or json, got '" + a.format + "'");
+  }
+}
+
+void run_slice(const SliceArgs& a) {
+  int axis = -1;
+  if (a.axis == "x") axis = 0;
+  if (a.axis == "y") axis = 1;
+  if (a.axis == "z") axis = 2;
+  if (axis < 0) throw InputError("--axis", "must be x, y or z, got '" + a.axis + "'");
+  const double lo = parse_double("--min", a.min);
+  const double hi = parse_double("--max", a.max);
+  if (lo > hi) throw InputError("--min/--max", "min must not exceed max");
+  if (a.format != "csv" && a.format != "json") throw InputError("--format", "must be csv or json, got '" + a.format + "'");
+  const SparseReachableMap map = load_srm(a.file);
+  const auto idx = srm_slice(map, axis, lo, hi);
+  write_output(a.out, a.format == "csv" ? srm_csv(map, &idx) : srm_slice_json(map, axis, lo, hi, idx));
+}
+
+}  // namespace
+
+void register_srm_commands(CLI::App& app, GlobalOptions& global) {
+  CLI::App* srm = app.add_subcommand("srm", "Sparse reachable maps: build, inspect, export, slice");
+  srm->require_subcommand(1);
+
+  auto b = std::make_shared<BuildArgs>();
+  CLI::App* build = srm->add_subcommand("build", "Sample a map (progress on a terminal's stderr)");
+  build->add_option("--chain-base", b->chain_base, "Base link of the chain; positions are in its frame")->capture_default_str();
+  build->add_option("--chain-tip", b->chain_tip, "End-effector link")->capture_default_str();
+  build->add_option("--tip-point", b->tip_point, "End-effector point in the tip link frame: x,y,z [m] (default 0,0,0)");
+  build->add_option("--active", b->active, "Sampled joints, comma-separated (default: the chain's movable joints)")
+      ->delimiter(',');
+  build->add_option("--static", b->static_json, "Values of other joints as JSON {\"LSP\": 0.1}; unlisted ones hold the home pose");
+  build->add_option("--samples", b->samples, "Configurations to draw, 1..50000000")->capture_default_str();
+  build->add_option("--seed", b->seed, "Random seed")->capture_default_str();
+  build->add_option("--mode", b->mode, "Collision geometry: proxy | mesh")->capture_default_str();
+  build->add_option("--inflation", b->inflation, "Proxy volume inflation (0.05 = 5%)")->capture_default_str();
+  build->add_option("--acm", b->acm, "ACM file (default: acm.json next to the URDF)");
+  build->add_option("--out", b->out, "Write the map here (atomically)");
+  build->add_option("--cache-dir", b->cache_dir, "Reuse or store the map in this directory, keyed by the request");
+  build->add_flag("--json", b->json, "Print the JSON summary instead of text");
+  build->callback([&global, b] { run_build(global, *b); });
+
+  auto i = std::make_shared<InfoArgs>();
+  CLI::App* info = srm->add_subcommand("info", "Header and counts of a map file");
+  info->add_option("file", i->file, "Map file")->required();
+  info->add_flag("--json", i->json, "Full JSON summary (reads the samples: extents, mean)");
+  info->callback([i] { run_info(*i); });
+
+  auto e = std::make_shared<ExportArgs>();
+  CLI::App* exp = srm->add_subcommand("export", "PLY point cloud, CSV or JSON summary");
+  exp->add_option("file", e->file, "Map file")->required();
+  exp->add_option("--format", e->format, "ply | csv | json")->capture_default_str();
+  exp->add_option("--color", e->color, "PLY colouring: manipulability | joint_margin")->capture_default_str();
+  exp->add_option("--out", e->out, "Output file (default stdout; required for ply)");
+  exp->callback([&global, e] { run_export(global, *e); });
+
+  auto s = std::make_shared<SliceArgs>();
+  CLI::App* slice = srm->add_subcommand("slice", "Points of a slab, e.g. the paper's Fig. 2 (y in [-0.22, -0.21])");
+  slice->add_option("file", s->file, "Map file")->required();
+  slice->add_option("--axis", s->axis, "x | y | z")->capture_default_str();
+  slice->add_option("--min", s->min, "Lower bound [m]")->required();
+  slice->add_option("--max", s->max, "Upper bound [m]")->required();
+  slice->add_option("--format", s->format, "csv | json")->capture_default_str();
+  slice->add_option("--out", s->out, "Output file (default stdout)");
+  slice->callback([s] { run_slice(*s); });
+}
+
+}  // namespace throwmap::cli

@@ -1,0 +1,107 @@
+#!/usr/bin/env bash
+# Load check of throwmap-server on loopback with wrk (bounded in time): requests/s and
+# latency for a small JSON endpoint and for forward kinematics, errors, and the server's
+# RSS before and after. Starts its own server on a free port unless URL is given.
+#   scripts/load_check.sh                 10 s per endpoint
+#   scripts/load_check.sh --soak          60 s FK run, RSS sampled every 10 s
+#   scripts/load_check.sh --buffer        time to deliver a 1,000,000-point SRM buffer
+#                                         (builds the map on the small test arm first)
+#   SERVER=build/server/throwmap-server THREADS=2 CONNS=32 WRK_THREADS=1 scripts/load_check.sh
+set -euo pipefail
+root="$(cd "$(dirname "$0")/.." && pwd)"
+duration="${DURATION:-10s}"
+mode="${1:-rps}"
+server="${SERVER:-}"
+if [[ -z "$server" ]]; then
+  for c in "$root/build/server/throwmap-server" "$root/build/throwmap-server"; do
+    [[ -x "$c" ]] && server="$c" && break
+  done
+fi
+[[ -x "$server" ]] || { echo "load_check: no throwmap-server binary (set SERVER=)" >&2; exit 2; }
+command -v wrk >/dev/null || { echo "load_check: wrk missing (scripts/install-deps.sh)" >&2; exit 2; }
+threads="${THREADS:-1}"      # server io threads
+conns="${CONNS:-16}"
+wrk_threads="${WRK_THREADS:-1}"
+
+work="$(mktemp -d)"
+cleanup() {
+  [[ -n "${pid:-}" ]] && kill -TERM "$pid" 2>/dev/null && wait "$pid" 2>/dev/null || true
+  rm -rf "$work"
+}
+trap cleanup EXIT
+
+model_args=()
+[[ "$mode" == "--buffer" && -z "${MODEL:-}" ]] && MODEL="$root/tests/server/data/arm/arm.urdf"
+[[ -n "${MODEL:-}" ]] && model_args=(--model "$MODEL")
+"$server" --host 127.0.0.1 --port 0 --port-file "$work/port" --data-dir "$work/data" --threads "$threads" \
+  --max-samples 20000000 "${model_args[@]}" >"$work/server.log" 2>&1 &
+pid=$!
+for _ in $(seq 200); do [[ -s "$work/port" ]] && break; sleep 0.05; done
+[[ -s "$work/port" ]] || { cat "$work/server.log" >&2; exit 1; }
+port="$(cat "$work/port")"
+base="http://127.0.0.1:$port"   # loopback only, by construction
+
+rss_kb() { awk '/VmRSS/ {print $2}' "/proc/$pid/status"; }
+nq="$(curl -sf "$base/api/robot" | python3 -c 'import json,sys; print(json.load(sys.stdin)["nq"])')"
+q="$(python3 -c "print(','.join(['0.1']*$nq))")"
+cat >"$work/fk.lua" <<LUA
+wrk.method = "POST"
+wrk.body = '{"q": [$q]}'
+wrk.headers["Content-Type"] = "application/json"
+LUA
+# Counts non-2xx answers (wrk reports them but does not fail on them).
+cat >"$work/report.lua" <<'LUA'
+done = function(summary, latency, requests)
+  io.write(string.format("  p50 %.3f ms  p99 %.3f ms  max %.3f ms\n",
+    latency:percentile(50) / 1000, latency:percentile(99) / 1000, latency.max / 1000))
+end
+LUA
+cat "$work/report.lua" >>"$work/fk.lua"
+
+run() {  # name, script or "", path
+  local name="$1" script="$2" path="$3"
+  echo "== $name: wrk -t$wrk_threads -c$conns -d$duration $base$path (server threads $threads)"
+  local args=(-t"$wrk_threads" -c"$conns" -d"$duration" --latency)
+  [[ -n "$script" ]] && args+=(-s "$script")
+  wrk "${args[@]}" "$base$path" | grep -E "Requests/sec|Non-2xx|Socket errors|Latency|99%|p50|Transfer/sec" || true
+}
+
+echo "server $server pid $pid port $port, RSS before: $(rss_kb) kB"
+case "$mode" in
+  rps)
+    run "small JSON (/api/health)" "$work/report.lua" /api/health
+    run "forward kinematics (POST /api/robot/fk)" "$work/fk.lua" /api/robot/fk
+    ;;
+  --soak)
+    duration="${DURATION_SOAK:-60s}"
+    (for _ in 1 2 3 4 5 6; do sleep 10; echo "  RSS $(rss_kb) kB"; done) &
+    sampler=$!
+    run "soak: forward kinematics" "$work/fk.lua" /api/robot/fk
+    wait "$sampler" 2>/dev/null || true
+    ;;
+  --buffer)
+    points="${POINTS:-1000000}"
+    samples="${SAMPLES:-$((points * 13 / 10))}"
+    id="$(curl -sf -H 'Content-Type: application/json' -d "{\"chain_base\": \"base\", \"chain_tip\": \"tool\", \"samples\": $samples}" \
+      "$base/api/srm" | python3 -c 'import json,sys; print(json.load(sys.stdin)["id"])')"
+    echo "building SRM $id ($samples samples)"
+    for _ in $(seq 600); do
+      state="$(curl -sf "$base/api/jobs/$id" | python3 -c 'import json,sys; print(json.load(sys.stdin)["state"])')"
+      [[ "$state" == done || "$state" == failed || "$state" == cancelled ]] && break
+      sleep 0.5
+    done
+    [[ "$state" == done ]] || { echo "load_check: SRM job $state" >&2; exit 1; }
+    n="$(curl -sf "$base/api/srm/$id" | python3 -c 'import json,sys; print(json.load(sys.stdin)["result"]["points"])')"
+    echo "map has $n points ($((n * 12)) bytes); 10 downloads of /api/srm/$id/points:"
+    for _ in $(seq 10); do
+      curl -s -o /dev/null -w '%{http_code} %{size_download} %{time_total}\n' "$base/api/srm/$id/points"
+    done >"$work/times"
+    bad="$(awk -v want="$((n * 12))" '$1 != 200 || $2 != want' "$work/times" | wc -l)"
+    awk '{ printf "%.1f\n", $3 * 1000 }' "$work/times" | sort -n | tr '\n' ' ' |
+      awk -v bad="$bad" '{ printf "  ms sorted: %s\n  median %.1f ms  min %.1f ms  max %.1f ms  errors %d\n", $0, ($5 + $6) / 2, $1, $10, bad }'
+    ;;
+  *) echo "load_check: unknown mode $mode" >&2; exit 2 ;;
+esac
+echo "RSS after: $(rss_kb) kB"
+kill -0 "$pid" || { echo "load_check: the server died" >&2; exit 1; }
+curl -sf "$base/api/health" >/dev/null && echo "server healthy after the run"

@@ -1,0 +1,89 @@
+// libFuzzer target for the request decoders: raw bytes through Beast's HTTP parser (with
+// the server's limits), then the router on a test App (target splitting, percent
+// decoding, JSON body decoding, configurations, the static resolver). Any 500 or crash is
+// a finding: bad input must always come back as a 4xx.
+#include <boost/beast/core/flat_buffer.hpp>
+#include <boost/beast/http.hpp>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include "throwmap/server/app.hpp"
+#include "throwmap/server/decode.hpp"
+#include "throwmap/server/static_files.hpp"
+
+namespace http = boost::beast::http;
+using namespace throwmap::server;
+
+namespace {
+
+App& app() {
+  static std::unique_ptr<App> a = [] {
+    AppConfig c;
+    c.model_path = THROWMAP_FUZZ_URDF;
+    c.data_dir = std::filesystem::temp_directory_path() / ("throwmap-fuzz-" + std::to_string(::getpid()));
+    c.static_dir = std::filesystem::path(THROWMAP_FUZZ_URDF).parent_path();
+    c.max_srm_samples = 64;  // builds the fuzzer gets accepted stay tiny
+    return std::make_unique<App>(c);
+  }();
+  return *a;
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const std::string_view bytes(reinterpret_cast<const char*>(data), size);
+  // 1. The decoders directly, on the raw bytes.
+  std::string path;
+  std::map<std::string, std::string, std::less<>> query;
+  try {
+    split_target(bytes, path, query);
+    (void)resolve_static_path(app().config().static_dir, path);
+  } catch (const ApiError& e) {
+    if (e.status() >= 500) std::abort();
+  }
+  (void)percent_decode(bytes, true);
+  (void)mime_type(bytes);
+  Request body_only;
+  body_only.method = Method::kPost;
+  body_only.target = "/api/robot/fk";
+  body_only.body.assign(bytes);
+  if (app().router().dispatch(body_only).status >= 500) std::abort();
+  body_only.target = "/api/robot/collision";
+  if (app().router().dispatch(body_only).status >= 500) std::abort();
+  body_only.target = "/api/srm";  // decode and validate only: samples above 64 are refused before queuing
+  {
+    Response r = app().router().dispatch(body_only);
+    if (r.status >= 500) std::abort();
+    if (r.status == 202) {
+      try {
+        app().jobs().cancel(nlohmann::json::parse(r.body)["id"]);
+      } catch (const ApiError&) {  // already ended: fine
+      }
+    }
+  }
+
+  // 2. As a whole HTTP request through Beast's parser with the session's limits.
+  http::request_parser<http::string_body> parser;
+  parser.body_limit(1 << 20);
+  parser.header_limit(16 << 10);
+  parser.eager(true);
+  boost::beast::error_code ec;
+  parser.put(boost::asio::buffer(data, size), ec);
+  if (ec || !parser.is_done()) return 0;
+  auto& breq = parser.get();
+  Request req;
+  req.method = method_from_string(std::string_view(breq.method_string().data(), breq.method_string().size()));
+  req.target.assign(breq.target().data(), breq.target().size());
+  req.body = breq.body();
+  if (auto it = breq.find(http::field::content_type); it != breq.end()) req.content_type = std::string(it->value());
+  if (auto it = breq.find(http::field::authorization); it != breq.end()) req.authorization = std::string(it->value());
+  if (req.method == Method::kPost && req.target.rfind("/api/srm", 0) == 0) return 0;  // no real builds from the fuzzer
+  if (req.method == Method::kDelete) return 0;
+  const Response r = app().router().dispatch(req);
+  if (r.status >= 500) std::abort();
+  return 0;
+}

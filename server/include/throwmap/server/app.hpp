@@ -1,0 +1,92 @@
+// The server's state behind the routes: the loaded model, collision worlds, the job
+// manager and the limits. Routes only translate HTTP to core calls.
+#pragma once
+
+#include <chrono>
+#include <cstddef>
+#include <filesystem>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "throwmap/model.hpp"
+#include "throwmap/server/decode.hpp"
+#include "throwmap/server/jobs.hpp"
+#include "throwmap/server/router.hpp"
+
+namespace throwmap {
+class CollisionWorld;
+class CollisionScratch;
+}  // namespace throwmap
+
+namespace throwmap::server {
+
+struct AppConfig {
+  std::filesystem::path model_path;  // empty: the embedded Hubo KHR-4
+  std::filesystem::path data_dir = "throwmap-data";
+  std::filesystem::path static_dir;  // empty: no static files
+  std::string token;                 // empty: no auth
+  DecodeLimits decode;
+  JobLimits jobs;
+  std::uint64_t max_srm_samples = 5'000'000;  // per SRM build request
+  std::size_t max_slice_points = 500'000;     // per JSON cross-section
+  int srm_threads = 0;                        // sampler threads per build (0: all cores)
+  std::chrono::milliseconds sse_poll_interval{100};
+  std::chrono::seconds sse_heartbeat{15};
+};
+
+class App {
+ public:
+  explicit App(AppConfig config);  // loads the model (InputError when it cannot)
+  ~App();
+  App(const App&) = delete;
+  App& operator=(const App&) = delete;
+
+  const AppConfig& config() const { return config_; }
+  const Model& model() const { return *model_; }
+  JobManager& jobs() { return *jobs_; }
+  const Router& router() const { return router_; }
+  Router& router() { return router_; }
+  double uptime_s() const;
+
+  // Prebuilt mesh buffer and its JSON index for the viewer ("visual" / "collision").
+  struct MeshSet {
+    nlohmann::json index;
+    std::shared_ptr<const std::string> buffer;
+    std::string etag;
+  };
+  const MeshSet& meshes(bool collision) const { return collision ? collision_meshes_ : visual_meshes_; }
+
+  // Collision world for a mode (built on first use), with a pool of per-thread scratch.
+  struct CollisionEntry;
+  CollisionEntry& collision(const std::string& mode);
+
+ private:
+  AppConfig config_;
+  std::unique_ptr<const Model> model_;
+  std::unique_ptr<JobManager> jobs_;
+  Router router_;
+  std::chrono::steady_clock::time_point started_;
+  MeshSet visual_meshes_;
+  MeshSet collision_meshes_;
+  std::mutex collision_mutex_;
+  std::vector<std::shared_ptr<CollisionEntry>> collision_worlds_;  // shared_ptr: the type is private to routes_collision.cpp
+};
+
+// Route groups; make_routes() calls them all. Each lives in its own routes_*.cpp.
+void add_meta_routes(App& app, Router& r);
+void add_robot_routes(App& app, Router& r);
+void add_collision_routes(App& app, Router& r);
+void add_job_routes(App& app, Router& r);
+void add_srm_routes(App& app, Router& r);
+void add_static_routes(App& app, Router& r);
+
+// The OpenAPI 3 document served at /api/openapi.json (embedded at build time).
+const std::string& openapi_document();
+
+// The compact mesh format (see openapi.json, RobotMeshes): little-endian float32 xyz
+// vertices, then uint32 triangle indices, per shape; offsets in the JSON index.
+App::MeshSet build_mesh_set(const Model& model, bool collision);
+
+}  // namespace throwmap::server

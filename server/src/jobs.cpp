@@ -1,0 +1,493 @@
+#include "throwmap/server/jobs.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+#include "throwmap/error.hpp"
+#include "throwmap/random.hpp"
+#include "throwmap/server/http_types.hpp"
+
+namespace fs = std::filesystem;
+
+namespace throwmap::server {
+
+namespace {
+
+double unix_now() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+[[noreturn]] void throw_errno(const std::string& what, const fs::path& p) {
+  throw std::runtime_error(what + " '" + p.string() + "': " + std::strerror(errno));
+}
+
+void fsync_path(const fs::path& p, bool directory) {
+  const int fd = ::open(p.c_str(), directory ? (O_RDONLY | O_DIRECTORY) : O_RDONLY);
+  if (fd < 0) return;
+  ::fsync(fd);
+  ::close(fd);
+}
+
+void write_all_fsync(const fs::path& path, std::string_view data) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw_errno("cannot create", path);
+  std::size_t done = 0;
+  while (done < data.size()) {
+    const ssize_t n = ::write(fd, data.data() + done, data.size() - done);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      ::close(fd);
+      throw_errno("cannot write", path);
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  if (::fsync(fd) != 0 || ::close(fd) != 0) throw_errno("cannot flush", path);
+}
+
+JobState state_from_string(const std::string& s) {
+  if (s == "queued") return JobState::kQueued;
+  if (s == "running") return JobState::kRunning;
+  if (s == "done") return JobState::kDone;
+  if (s == "cancelled") return JobState::kCancelled;
+  return JobState::kFailed;
+}
+
+}  // namespace
+
+const char* to_string(JobState s) {
+  switch (s) {
+    case JobState::kQueued: return "queued";
+    case JobState::kRunning: return "running";
+    case JobState::kDone: return "done";
+    case JobState::kFailed: return "failed";
+    case JobState::kCancelled: return "cancelled";
+  }
+  return "failed";
+}
+
+bool is_terminal(JobState s) { return s == JobState::kDone || s == JobState::kFailed || s == JobState::kCancelled; }
+
+void write_file_atomic(const fs::path& path, std::string_view data) {
+  static std::atomic<unsigned> counter{0};
+  const fs::path tmp = path.parent_path() / ("." + path.filename().string() + ".tmp-" + std::to_string(::getpid()) +
+                                             "-" + std::to_string(counter.fetch_add(1)));
+  try {
+    write_all_fsync(tmp, data);
+    fs::rename(tmp, path);
+  } catch (...) {
+    std::error_code ec;
+    fs::remove(tmp, ec);
+    throw;
+  }
+  fsync_path(path.parent_path(), true);
+}
+
+std::string read_file_bytes(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot open '" + path.string() + "'");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return std::move(ss).str();
+}
+
+void JobContext::write_artifact(const std::string& name, std::string_view data) const {
+  if (!JobManager::valid_artifact_name(name) || name == "job.json")
+    throw std::invalid_argument("bad artifact name '" + name + "'");
+  write_all_fsync(staging_ / name, data);
+}
+
+fs::path JobContext::artifact_path(const std::string& name) const {
+  if (!JobManager::valid_artifact_name(name) || name == "job.json")
+    throw std::invalid_argument("bad artifact name '" + name + "'");
+  return staging_ / name;
+}
+
+nlohmann::json JobInfo::to_json(bool with_result) const {
+  nlohmann::json j = {{"id", id},
+                      {"kind", kind},
+                      {"state", to_string(state)},
+                      {"progress", progress},
+                      {"stage", stage},
+                      {"created_unix", created_unix},
+                      {"elapsed_s", elapsed_s},
+                      {"artifacts", artifacts}};
+  j["started_unix"] = started_unix > 0 ? nlohmann::json(started_unix) : nlohmann::json(nullptr);
+  j["finished_unix"] = finished_unix > 0 ? nlohmann::json(finished_unix) : nlohmann::json(nullptr);
+  j["eta_s"] = eta_s ? nlohmann::json(*eta_s) : nlohmann::json(nullptr);
+  j["error"] = error.empty() ? nlohmann::json(nullptr) : nlohmann::json(error);
+  j["params"] = params;
+  if (with_result) j["result"] = result;
+  return j;
+}
+
+struct JobManager::Job {
+  std::string id;
+  std::string kind;
+  nlohmann::json params;
+  JobFn fn;
+  JobState state = JobState::kQueued;
+  double progress = 0.0;
+  std::string stage;
+  std::string error;
+  nlohmann::json result;
+  std::vector<std::string> artifacts;
+  double created_unix = 0.0;
+  double started_unix = 0.0;
+  double finished_unix = 0.0;
+  double elapsed_s = 0.0;  // fixed once ended
+  std::chrono::steady_clock::time_point started;
+  std::stop_source stop;
+  std::uint64_t version = 0;
+};
+
+JobManager::JobManager(fs::path data_dir, JobLimits limits) : jobs_dir_(std::move(data_dir) / "jobs"), limits_(limits) {
+  fs::create_directories(jobs_dir_);
+  std::random_device rd;
+  id_state_ = (static_cast<std::uint64_t>(rd()) << 32) ^ rd() ^
+              static_cast<std::uint64_t>(std::chrono::steady_clock::now().time_since_epoch().count());
+  load_existing();
+  const int n = limits_.workers < 1 ? 1 : limits_.workers;
+  for (int i = 0; i < n; ++i) workers_.emplace_back([this] { worker_loop(); });
+}
+
+JobManager::~JobManager() { shutdown(); }
+
+bool JobManager::valid_id(std::string_view id) {
+  if (id.size() != 16) return false;
+  for (char c : id)
+    if (!((c >= '0' && c <= '9') || (c >= 'a' && c <= 'f'))) return false;
+  return true;
+}
+
+bool JobManager::valid_artifact_name(std::string_view name) {
+  if (name.empty() || name.size() > 64 || name.front() == '.') return false;
+  for (char c : name)
+    if (!((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '.' || c == '_' ||
+          c == '-'))
+      return false;
+  return name.find("..") == std::string_view::npos && !name.ends_with(".tmp");
+}
+
+std::string JobManager::new_id() {
+  for (;;) {
+    char buf[17];
+    std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(splitmix64(id_state_)));
+    if (!jobs_.count(buf)) return buf;
+  }
+}
+
+std::string JobManager::submit(const std::string& kind, nlohmann::json params, JobFn fn) {
+  std::lock_guard lock(mutex_);
+  if (stopping_) throw ApiError(503, "shutting_down", "the server is shutting down");
+  if (queue_.size() >= limits_.queue_capacity) {
+    ApiError e(503, "queue_full",
+               "the job queue is full (" + std::to_string(limits_.queue_capacity) + " waiting); retry later");
+    e.headers.emplace_back("Retry-After", "5");
+    throw e;
+  }
+  if (jobs_.size() >= limits_.max_stored)
+    throw ApiError(429, "too_many_jobs",
+                   "the server keeps at most " + std::to_string(limits_.max_stored) + " jobs; delete finished ones");
+  auto job = std::make_shared<Job>();
+  job->id = new_id();
+  job->kind = kind;
+  job->params = std::move(params);
+  job->fn = std::move(fn);
+  job->created_unix = unix_now();
+  jobs_.emplace(job->id, job);
+  queue_.push_back(job);
+  cv_.notify_one();
+  return job->id;
+}
+
+JobInfo JobManager::snapshot(const Job& job) const {
+  JobInfo info;
+  info.id = job.id;
+  info.kind = job.kind;
+  info.state = job.state;
+  info.progress = job.progress;
+  info.stage = job.stage;
+  info.error = job.error;
+  info.params = job.params;
+  info.result = job.result;
+  info.artifacts = job.artifacts;
+  info.created_unix = job.created_unix;
+  info.started_unix = job.started_unix;
+  info.finished_unix = job.finished_unix;
+  info.version = job.version;
+  if (job.state == JobState::kRunning) {
+    info.elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - job.started).count();
+    if (job.progress > 1e-6) info.eta_s = info.elapsed_s * (1.0 - job.progress) / job.progress;
+  } else {
+    info.elapsed_s = job.elapsed_s;
+  }
+  return info;
+}
+
+std::optional<JobInfo> JobManager::get(const std::string& id) const {
+  if (!valid_id(id)) return std::nullopt;
+  std::lock_guard lock(mutex_);
+  const auto it = jobs_.find(id);
+  if (it == jobs_.end()) return std::nullopt;
+  return snapshot(*it->second);
+}
+
+std::vector<JobInfo> JobManager::list(const std::string& kind) const {
+  std::vector<JobInfo> out;
+  {
+    std::lock_guard lock(mutex_);
+    for (const auto& [id, job] : jobs_)
+      if (kind.empty() || job->kind == kind) {
+        out.push_back(snapshot(*job));
+        out.back().result = nullptr;  // lists stay small; fetch one job for its result
+      }
+  }
+  std::sort(out.begin(), out.end(), [](const JobInfo& a, const JobInfo& b) {
+    return a.created_unix != b.created_unix ? a.created_unix > b.created_unix : a.id < b.id;
+  });
+  return out;
+}
+
+bool JobManager::cancel(const std::string& id) {
+  if (!valid_id(id)) return false;
+  std::shared_ptr<Job> queued_job;
+  {
+    std::lock_guard lock(mutex_);
+    const auto it = jobs_.find(id);
+    if (it == jobs_.end()) return false;
+    auto& job = it->second;
+    if (is_terminal(job->state))
+      throw ApiError(409, "conflict", std::string("the job has already ended (") + to_string(job->state) + ")", "id");
+    job->stop.request_stop();
+    ++job->version;
+    if (job->state == JobState::kQueued) {
+      std::erase(queue_, job);
+      queued_job = job;
+    }
+  }
+  if (queued_job) finish(queued_job, JobState::kCancelled, nullptr, "cancelled before it started");
+  return true;
+}
+
+bool JobManager::remove(const std::string& id) {
+  if (!valid_id(id)) return false;
+  {
+    std::lock_guard lock(mutex_);
+    const auto it = jobs_.find(id);
+    if (it == jobs_.end()) return false;
+    if (!is_terminal(it->second->state))
+      throw ApiError(409, "conflict",
+                     std::string("the job is ") + to_string(it->second->state) + "; cancel it before deleting", "id");
+    jobs_.erase(it);
+  }
+  std::error_code ec;
+  fs::remove_all(jobs_dir_ / id, ec);
+  return true;
+}
+
+std::optional<fs::path> JobManager::artifact(const std::string& id, const std::string& name) const {
+  if (!valid_id(id) || !valid_artifact_name(name) || name == "job.json") return std::nullopt;
+  {
+    std::lock_guard lock(mutex_);
+    const auto it = jobs_.find(id);
+    if (it == jobs_.end() || it->second->state != JobState::kDone) return std::nullopt;
+    const auto& a = it->second->artifacts;
+    if (std::find(a.begin(), a.end(), name) == a.end()) return std::nullopt;
+  }
+  fs::path p = jobs_dir_ / id / name;
+  std::error_code ec;
+  if (!fs::is_regular_file(p, ec)) return std::nullopt;
+  return p;
+}
+
+std::size_t JobManager::queued() const {
+  std::lock_guard lock(mutex_);
+  return queue_.size();
+}
+
+std::size_t JobManager::running() const {
+  std::lock_guard lock(mutex_);
+  return running_;
+}
+
+void JobManager::worker_loop() {
+  for (;;) {
+    std::shared_ptr<Job> job;
+    {
+      std::unique_lock lock(mutex_);
+      cv_.wait(lock, [&] { return stopping_ || !queue_.empty(); });
+      if (stopping_) return;
+      job = queue_.front();
+      queue_.pop_front();
+      job->state = JobState::kRunning;
+      job->started = std::chrono::steady_clock::now();
+      job->started_unix = unix_now();
+      ++job->version;
+      ++running_;
+    }
+    run_job(job);
+    std::lock_guard lock(mutex_);
+    --running_;
+  }
+}
+
+void JobManager::run_job(const std::shared_ptr<Job>& job) {
+  const fs::path staging = jobs_dir_ / (job->id + ".tmp");
+  std::error_code ec;
+  fs::remove_all(staging, ec);
+  JobState state = JobState::kDone;
+  nlohmann::json result;
+  std::string error;
+  try {
+    fs::create_directories(staging);
+    JobContext ctx(job->stop.get_token(), staging, [this, job](double f, std::string stage) {
+      std::lock_guard lock(mutex_);
+      job->progress = f < 0.0 ? 0.0 : (f > 1.0 ? 1.0 : f);
+      if (!stage.empty()) job->stage = std::move(stage);
+      ++job->version;
+    });
+    result = job->fn(ctx);
+  } catch (const JobCancelled&) {
+    state = JobState::kCancelled;
+    error = stopping_ ? "server shut down while it ran" : "cancelled";
+  } catch (const InputError& e) {
+    state = JobState::kFailed;
+    error = e.what();
+  } catch (const std::exception& e) {
+    state = JobState::kFailed;
+    error = std::string("internal error: ") + e.what();
+    std::fprintf(stderr, "throwmap-server: job %s (%s) failed: %s\n", job->id.c_str(), job->kind.c_str(), e.what());
+  } catch (...) {
+    state = JobState::kFailed;
+    error = "internal error";
+  }
+  finish(job, state, std::move(result), std::move(error));
+}
+
+void JobManager::finish(const std::shared_ptr<Job>& job, JobState state, nlohmann::json result, std::string error) {
+  const fs::path staging = jobs_dir_ / (job->id + ".tmp");
+  std::vector<std::string> artifacts;
+  std::error_code ec;
+  if (state == JobState::kDone) {
+    for (const auto& e : fs::directory_iterator(staging, ec))
+      if (e.is_regular_file()) artifacts.push_back(e.path().filename().string());
+    std::sort(artifacts.begin(), artifacts.end());
+  } else {
+    fs::remove_all(staging, ec);  // partial artifacts of an unfinished job are never published
+  }
+  JobInfo info;
+  {
+    std::lock_guard lock(mutex_);
+    info = snapshot(*job);
+  }
+  info.state = state;
+  info.result = std::move(result);
+  info.error = std::move(error);
+  info.artifacts = std::move(artifacts);
+  info.finished_unix = unix_now();
+  info.eta_s.reset();
+  if (job->started_unix > 0)
+    info.elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - job->started).count();
+  if (state == JobState::kDone) info.progress = 1.0;
+  // On disk first: once a client can see the end state, the files are in place.
+  try {
+    persist(info);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "throwmap-server: cannot persist job %s: %s\n", job->id.c_str(), e.what());
+  }
+  std::lock_guard lock(mutex_);
+  job->state = state;
+  job->result = std::move(info.result);
+  job->error = std::move(info.error);
+  job->artifacts = std::move(info.artifacts);
+  job->finished_unix = info.finished_unix;
+  job->elapsed_s = info.elapsed_s;
+  job->progress = info.progress;
+  job->fn = nullptr;
+  ++job->version;
+}
+
+void JobManager::persist(const JobInfo& info) {
+  // The job is not terminal yet, so remove() cannot run concurrently for it.
+  const nlohmann::json j = info.to_json(true);
+  const fs::path staging = jobs_dir_ / (info.id + ".tmp");
+  const fs::path final_dir = jobs_dir_ / info.id;
+  fs::create_directories(staging);
+  write_all_fsync(staging / "job.json", j.dump(1, ' ', false, nlohmann::json::error_handler_t::replace));
+  for (const auto& a : info.artifacts) fsync_path(staging / a, false);
+  fsync_path(staging, true);
+  std::error_code ec;
+  fs::remove_all(final_dir, ec);
+  fs::rename(staging, final_dir);
+  fsync_path(jobs_dir_, true);
+}
+
+void JobManager::load_existing() {
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(jobs_dir_, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.ends_with(".tmp") || name.find(".tmp-") != std::string::npos) {
+      fs::remove_all(e.path(), ec);  // left by a crash mid-job or mid-write
+      continue;
+    }
+    if (!e.is_directory() || !valid_id(name)) continue;
+    try {
+      const auto j = nlohmann::json::parse(read_file_bytes(e.path() / "job.json"));
+      auto job = std::make_shared<Job>();
+      job->id = name;
+      job->kind = j.at("kind").get<std::string>();
+      job->state = state_from_string(j.at("state").get<std::string>());
+      if (!is_terminal(job->state)) {
+        job->state = JobState::kFailed;
+        job->error = "interrupted by a server restart";
+      } else if (j.contains("error") && j["error"].is_string()) {
+        job->error = j["error"].get<std::string>();
+      }
+      job->progress = j.value("progress", 0.0);
+      job->stage = j.value("stage", std::string{});
+      job->params = j.value("params", nlohmann::json(nullptr));
+      job->result = j.value("result", nlohmann::json(nullptr));
+      job->created_unix = j.value("created_unix", 0.0);
+      if (j.contains("started_unix") && j["started_unix"].is_number()) job->started_unix = j["started_unix"].get<double>();
+      if (j.contains("finished_unix") && j["finished_unix"].is_number())
+        job->finished_unix = j["finished_unix"].get<double>();
+      job->elapsed_s = j.value("elapsed_s", 0.0);
+      for (const auto& a : j.value("artifacts", nlohmann::json::array()))
+        if (a.is_string() && valid_artifact_name(a.get<std::string>()) && fs::is_regular_file(e.path() / a.get<std::string>()))
+          job->artifacts.push_back(a.get<std::string>());
+      jobs_.emplace(name, std::move(job));
+    } catch (const std::exception& ex) {
+      std::fprintf(stderr, "throwmap-server: skipping unreadable job %s: %s\n", name.c_str(), ex.what());
+    }
+  }
+}
+
+void JobManager::shutdown() {
+  std::vector<std::shared_ptr<Job>> cancelled;
+  {
+    std::lock_guard lock(mutex_);
+    if (stopping_ && workers_.empty()) return;
+    stopping_ = true;
+    for (auto& job : queue_) {
+      job->stop.request_stop();
+      cancelled.push_back(job);
+    }
+    queue_.clear();
+    for (auto& [id, job] : jobs_)
+      if (job->state == JobState::kRunning) job->stop.request_stop();
+  }
+  cv_.notify_all();
+  for (auto& job : cancelled) finish(job, JobState::kCancelled, nullptr, "server shut down before it started");
+  for (auto& w : workers_)
+    if (w.joinable()) w.join();
+  workers_.clear();
+}
+
+}  // namespace throwmap::server

@@ -1,0 +1,276 @@
+// Sparse reachable maps: build as a job, list, fetch metadata, points (float32 buffer,
+// PLY, CSV) and cross-sections. Status, cancel, delete and events are the job routes.
+// Artifacts of a built map: map.srm (the core file format), points.f32 (x y z float32
+// per point, base frame, little-endian: served as is) and summary.json.
+#include <bit>
+#include <limits>
+#include <list>
+#include <mutex>
+
+#include "collision_entry.hpp"
+#include "json_util.hpp"
+#include "throwmap/server/app.hpp"
+#include "throwmap/sparse_reachable_map.hpp"
+#include "throwmap/srm_export.hpp"
+#include "throwmap/srm_file.hpp"
+
+namespace throwmap::server {
+
+namespace {
+
+constexpr const char* kKind = "srm";
+// points.f32 and the slice buffer are the in-memory floats as is.
+static_assert(std::endian::native == std::endian::little, "the float32 buffers are little-endian");
+
+// The world's own check, plus the job's stop token: throwing from a sampler thread is
+// the sampler's error path (it joins every thread and rethrows), so cancelling never
+// leaves a thread behind.
+class CancellableChecker final : public SrmChecker {
+ public:
+  CancellableChecker(const CollisionWorld& world, std::stop_token stop)
+      : world_(world), scratch_(world), stop_(std::move(stop)) {}
+  bool is_free(const VecX& q) override {
+    if (stop_.stop_requested()) throw JobCancelled{};
+    return world_.is_free(q, scratch_);
+  }
+  const KinematicsData* kinematics() const override { return &scratch_.kinematics(); }
+
+ private:
+  const CollisionWorld& world_;
+  CollisionScratch scratch_;
+  std::stop_token stop_;
+};
+
+SrmRequest decode_srm_request(const nlohmann::json& body, const App& app) {
+  reject_unknown_fields(body, {"chain_base", "chain_tip", "p_TE", "active_joints", "static_values", "samples", "seed",
+                               "mode"});
+  SrmRequest r;
+  r.chain_base = get_string(body, "chain_base");
+  r.chain_tip = get_string(body, "chain_tip");
+  r.p_TE = get_vec3(body, "p_TE", Vec3::Zero());
+  if (const auto it = body.find("active_joints"); it != body.end() && !it->is_null()) {
+    if (!it->is_array()) throw ApiError(400, "bad_request", "must be an array of joint names", "active_joints");
+    for (const auto& n : *it) {
+      if (!n.is_string()) throw ApiError(400, "bad_request", "must be an array of joint names", "active_joints");
+      r.active_joints.push_back(n.get<std::string>());
+    }
+  }
+  if (const auto it = body.find("static_values"); it != body.end() && !it->is_null()) {
+    if (!it->is_object()) throw ApiError(400, "bad_request", "must be an object {joint: value}", "static_values");
+    for (const auto& [name, v] : it->items()) r.static_values[name] = get_number(*it, name);
+  }
+  r.samples = static_cast<std::uint64_t>(
+      get_integer(body, "samples", 1, static_cast<long long>(app.config().max_srm_samples)));
+  r.seed = static_cast<std::uint64_t>(get_integer(body, "seed", 0, std::numeric_limits<long long>::max(), 0));
+  return r;
+}
+
+// The last maps that were read, so PLY, CSV and slices do not re-read the file each time.
+class MapCache {
+ public:
+  std::shared_ptr<const SparseReachableMap> get(JobManager& jobs, const std::string& id) {
+    {
+      std::lock_guard lock(mutex_);
+      for (auto it = entries_.begin(); it != entries_.end(); ++it)
+        if (it->first == id) {
+          entries_.splice(entries_.begin(), entries_, it);
+          return it->second;
+        }
+    }
+    const auto path = jobs.artifact(id, "map.srm");
+    if (!path) throw ApiError(404, "not_found", "the map file of '" + id + "' is missing", "id");
+    auto map = std::make_shared<const SparseReachableMap>(load_srm(*path));
+    std::lock_guard lock(mutex_);
+    entries_.emplace_front(id, map);
+    if (entries_.size() > 2) entries_.pop_back();
+    return map;
+  }
+
+ private:
+  std::mutex mutex_;
+  std::list<std::pair<std::string, std::shared_ptr<const SparseReachableMap>>> entries_;
+};
+
+// Point buffers of the last maps served: a map never changes once built, and the
+// buffer goes out without a copy (Response::shared).
+class PointsCache {
+ public:
+  std::shared_ptr<const std::string> get(JobManager& jobs, const std::string& id) {
+    {
+      std::lock_guard lock(mutex_);
+      for (auto it = entries_.begin(); it != entries_.end(); ++it)
+        if (it->first == id) {
+          entries_.splice(entries_.begin(), entries_, it);
+          return it->second;
+        }
+    }
+    const auto path = jobs.artifact(id, "points.f32");
+    if (!path) throw ApiError(404, "not_found", "the points of '" + id + "' are missing", "id");
+    auto buf = std::make_shared<const std::string>(read_file_bytes(*path));
+    std::lock_guard lock(mutex_);
+    entries_.emplace_front(id, buf);
+    if (entries_.size() > 2) entries_.pop_back();
+    return buf;
+  }
+  void forget(const std::string& id) {
+    std::lock_guard lock(mutex_);
+    entries_.remove_if([&](const auto& e) { return e.first == id; });
+  }
+
+ private:
+  std::mutex mutex_;
+  std::list<std::pair<std::string, std::shared_ptr<const std::string>>> entries_;
+};
+
+// The job behind /api/srm/{id}: 404 unless it is an SRM job, 409 unless it is built.
+JobInfo require_map(App& app, const Request& req, bool built) {
+  auto info = app.jobs().get(req.param("id"));
+  if (!info || info->kind != kKind) throw ApiError(404, "not_found", "no map '" + req.param("id") + "'", "id");
+  if (built && info->state != JobState::kDone)
+    throw ApiError(409, "conflict", std::string("the map is not built (job ") + to_string(info->state) + ")", "id");
+  return *info;
+}
+
+nlohmann::json map_json(const JobInfo& info) {
+  nlohmann::json j = info.to_json(true);
+  const std::string base = "/api/srm/" + info.id;
+  j["links"] = {{"job", "/api/jobs/" + info.id},     {"events", "/api/jobs/" + info.id + "/events"},
+                {"points", base + "/points"},        {"ply", base + "/points.ply"},
+                {"csv", base + "/points.csv"},       {"slice", base + "/slice"}};
+  return j;
+}
+
+int axis_from_query(const Request& req) {
+  const std::string a = req.query_value("axis").value_or("z");
+  if (a == "x" || a == "0") return 0;
+  if (a == "y" || a == "1") return 1;
+  if (a == "z" || a == "2") return 2;
+  throw ApiError(422, "invalid_value", "must be x, y or z", "axis");
+}
+
+}  // namespace
+
+void add_srm_routes(App& app, Router& r) {
+  auto cache = std::make_shared<MapCache>();
+  auto points = std::make_shared<PointsCache>();
+
+  r.add(Method::kPost, "/api/srm", "Start building a sparse reachable map (a job; returns its id at once)",
+        [&app](Request& req) {
+          const auto body = parse_json_body(req, app.config().decode);
+          const SrmRequest request = decode_srm_request(body, app);
+          auto& entry = app.collision(get_string(body, "mode", std::string("proxy")));
+          const SrmHeader header = make_srm_header(*entry.world, request);  // InputError -> 422 before queuing
+          nlohmann::json params = body;
+          params["mode"] = entry.mode;
+          const CollisionWorld* world = entry.world.get();
+          const Model* model = &app.model();
+          const int threads = app.config().srm_threads;
+          const std::string id = app.jobs().submit(kKind, params, [world, model, header, threads](JobContext& ctx) {
+            ctx.progress(0.0, "sampling");
+            const std::stop_token stop = ctx.stop_token();
+            SrmBuildOptions options;
+            options.threads = threads;
+            options.progress = [&ctx](std::uint64_t done, std::uint64_t total) {
+              ctx.progress(0.95 * static_cast<double>(done) / static_cast<double>(total ? total : 1), "sampling");
+            };
+            SrmStats stats;
+            const SparseReachableMap map = build_srm(
+                *model, header, [world, stop] { return std::make_unique<CancellableChecker>(*world, stop); }, options,
+                &stats);
+            ctx.throw_if_cancelled();
+            ctx.progress(0.95, "writing");
+            ctx.write_artifact("map.srm", serialize_srm(map));
+            ctx.write_artifact("points.f32", std::string_view(reinterpret_cast<const char*>(map.p_BE.data()),
+                                                              map.p_BE.size() * sizeof(float)));
+            const std::string summary = srm_summary_json(map);
+            ctx.write_artifact("summary.json", summary);
+            return nlohmann::json{{"points", map.size()},
+                                  {"tried", stats.tried},
+                                  {"kept", stats.kept},
+                                  {"rejected_collision", stats.rejected_collision},
+                                  {"seconds", stats.seconds},
+                                  {"threads", stats.threads},
+                                  {"request_key", hex16(map.header.request_key())},
+                                  {"summary", nlohmann::json::parse(summary)}};
+          });
+          return Response::json(map_json(*app.jobs().get(id)), 202);
+        });
+
+  r.add(Method::kGet, "/api/srm", "Sparse reachable maps (built, building and failed), newest first",
+        [&app](Request&) {
+          nlohmann::json maps = nlohmann::json::array();
+          for (const auto& j : app.jobs().list(kKind)) maps.push_back(j.to_json(false));
+          return Response::json({{"maps", std::move(maps)}});
+        });
+
+  r.add(Method::kGet, "/api/srm/{id}", "One map: its job state and, once built, counts, extents and request",
+        [&app](Request& req) { return Response::json(map_json(require_map(app, req, false))); });
+
+  r.add(Method::kDelete, "/api/srm/{id}", "Delete a map (409 while it builds: cancel first)",
+        [&app, points](Request& req) {
+          require_map(app, req, false);
+          app.jobs().remove(req.param("id"));
+          points->forget(req.param("id"));
+          return Response::bytes({}, "application/json", 204);
+        });
+
+  r.add(Method::kGet, "/api/srm/{id}/points", "The map's points: float32 x y z per point, base frame, little-endian",
+        [&app, points](Request& req) {
+          const JobInfo info = require_map(app, req, true);
+          Response res = Response::shared(points->get(app.jobs(), info.id), "application/octet-stream");
+          res.headers.emplace_back("X-Point-Count", std::to_string(res.shared_body->size() / 12));
+          res.headers.emplace_back("Cache-Control", "private, max-age=31536000, immutable");  // a map never changes
+          return res;
+        });
+
+  r.add(Method::kGet, "/api/srm/{id}/points.ply", "The map as a binary PLY point cloud coloured by a measure",
+        [&app, cache](Request& req) {
+          const JobInfo info = require_map(app, req, true);
+          const SrmColor color = srm_color_from_string(req.query_value("color").value_or("manipulability"));
+          const auto map = cache->get(app.jobs(), info.id);
+          Response res = Response::bytes(srm_ply(*map, srm_measure(app.model(), *map, color, app.config().srm_threads)),
+                                         "application/octet-stream");
+          res.headers.emplace_back("Content-Disposition", "attachment; filename=\"srm-" + info.id + ".ply\"");
+          return res;
+        });
+
+  r.add(Method::kGet, "/api/srm/{id}/points.csv", "The map as CSV: x, y, z and the active joint values",
+        [&app, cache](Request& req) {
+          const JobInfo info = require_map(app, req, true);
+          const auto map = cache->get(app.jobs(), info.id);
+          Response res = Response::bytes(srm_csv(*map), "text/csv; charset=utf-8");
+          res.headers.emplace_back("Content-Disposition", "attachment; filename=\"srm-" + info.id + ".csv\"");
+          return res;
+        });
+
+  r.add(Method::kGet, "/api/srm/{id}/slice", "Cross-section: the points whose axis coordinate lies in [min, max]",
+        [&app, cache](Request& req) {
+          const JobInfo info = require_map(app, req, true);
+          const int axis = axis_from_query(req);
+          const auto lo = query_number(req, "min");
+          const auto hi = query_number(req, "max");
+          if (!lo) throw ApiError(400, "bad_request", "missing required number", "min");
+          if (!hi) throw ApiError(400, "bad_request", "missing required number", "max");
+          if (*lo > *hi) throw ApiError(422, "invalid_value", "must not exceed max", "min");
+          const std::string format = req.query_value("format").value_or("json");
+          if (format != "json" && format != "f32") throw ApiError(422, "invalid_value", "must be json or f32", "format");
+          const auto map = cache->get(app.jobs(), info.id);
+          const auto indices = srm_slice(*map, axis, *lo, *hi);
+          if (format == "f32") {
+            std::string buf;
+            buf.reserve(indices.size() * 12);
+            for (const auto i : indices)
+              buf.append(reinterpret_cast<const char*>(map->p_BE.data() + 3 * static_cast<std::size_t>(i)), 12);
+            Response res = Response::bytes(std::move(buf), "application/octet-stream");
+            res.headers.emplace_back("X-Point-Count", std::to_string(indices.size()));
+            return res;
+          }
+          if (indices.size() > app.config().max_slice_points)
+            throw ApiError(413, "too_large",
+                           "the slice has " + std::to_string(indices.size()) + " points; JSON is capped at " +
+                               std::to_string(app.config().max_slice_points) + " (narrow it or use format=f32)");
+          return Response::bytes(srm_slice_json(*map, axis, *lo, *hi, indices), "application/json");
+        });
+}
+
+}  // namespace throwmap::server

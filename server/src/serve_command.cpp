@@ -1,0 +1,104 @@
+#include "throwmap/server/serve_command.hpp"
+
+#include <cstdio>
+#include <iostream>
+#include <thread>
+
+#include "commands.hpp"
+#include "throwmap/error.hpp"
+#include "throwmap/server/static_files.hpp"
+
+namespace throwmap::server {
+
+namespace {
+
+int resolve_threads(int threads) {
+  if (threads > 0) return threads;
+  const unsigned hw = std::thread::hardware_concurrency();
+  return hw == 0 ? 1 : static_cast<int>(hw);
+}
+
+}  // namespace
+
+void add_serve_flags(CLI::App& cmd, ServeOptions& o, bool with_model, bool with_threads) {
+  cmd.add_option("--host", o.server.host, "Address to bind (a non-loopback address needs --token)")
+      ->capture_default_str();
+  cmd.add_option("--port", o.server.port, "TCP port (0: any free port)")->capture_default_str();
+  cmd.add_option("--data-dir", o.app.data_dir, "Where jobs and their results are stored")->capture_default_str();
+  cmd.add_option("--static-dir", o.static_dir, "Front-end files to serve (default: web/dist, else web/)");
+  cmd.add_option("--token", o.app.token, "Bearer token required on /api (also from THROWMAP_TOKEN)")
+      ->envname("THROWMAP_TOKEN");
+  if (with_model)
+    cmd.add_option("--model", o.app.model_path, "URDF of the robot (default: the embedded Hubo KHR-4)");
+  if (with_threads)
+    cmd.add_option("--threads", o.server.threads, "HTTP worker threads (0: all cores)")
+        ->check(CLI::Range(0, 256))
+        ->capture_default_str();
+  cmd.add_option("--job-workers", o.app.jobs.workers, "Threads running jobs")->check(CLI::Range(1, 64))->capture_default_str();
+  cmd.add_option("--job-queue", o.app.jobs.queue_capacity, "Jobs waiting before submissions get 503")
+      ->check(CLI::Range(1, 10000))
+      ->capture_default_str();
+  cmd.add_option("--max-body", o.server.max_body_bytes, "Largest request body [bytes]")
+      ->check(CLI::Range(std::size_t{1024}, std::size_t{1} << 30))
+      ->capture_default_str();
+  cmd.add_option("--max-connections", o.server.max_connections, "Open connections before new ones get 503")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  cmd.add_option_function<int>(
+         "--request-timeout", [&o](int s) { o.server.request_timeout = std::chrono::seconds(s); },
+         "Seconds to read a request or write a response")
+      ->check(CLI::Range(1, 3600));
+  cmd.add_option("--max-samples", o.app.max_srm_samples, "Largest SRM build request [samples]")
+      ->check(CLI::Range(std::uint64_t{1}, std::uint64_t{50'000'000}))
+      ->capture_default_str();
+  cmd.add_option("--srm-threads", o.app.srm_threads, "Sampler threads per SRM build (0: all cores)")
+      ->check(CLI::Range(0, 256));
+  cmd.add_option("--port-file", o.port_file, "Write the bound port to this file once listening");
+}
+
+int run_server(ServeOptions o) {
+  try {
+    o.server.threads = resolve_threads(o.server.threads);
+    o.app.static_dir = o.static_dir.empty() ? default_static_dir(THROWMAP_WEB_DIR) : std::filesystem::path(o.static_dir);
+    // Fail on a bad host before the model load so the error is immediate.
+    if (!is_loopback_host(o.server.host) && o.app.token.empty())
+      throw InputError("--host", "binding the non-loopback address '" + o.server.host +
+                                     "' needs a bearer token (--token or THROWMAP_TOKEN)");
+    App app(o.app);
+    Server server(app, o.server);
+    if (!o.port_file.empty()) write_file_atomic(o.port_file, std::to_string(server.port()) + "\n");
+    std::printf("throwmap-server: listening on http://%s:%u (model %s, %d joints, %d threads%s)\n",
+                o.server.host.c_str(), static_cast<unsigned>(server.port()), app.model().name.c_str(), app.model().nq(),
+                o.server.threads, o.app.token.empty() ? "" : ", token required");
+    std::printf("throwmap-server: data in %s, front end %s\n", o.app.data_dir.c_str(),
+                o.app.static_dir.empty() ? "(none)" : o.app.static_dir.c_str());
+    std::fflush(stdout);
+    server.run();
+    std::printf("throwmap-server: stopped\n");
+    return 0;
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "throwmap-server: error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "throwmap-server: error: %s\n", e.what());
+    return 1;
+  }
+}
+
+}  // namespace throwmap::server
+
+namespace throwmap::cli {
+
+void register_serve_command(CLI::App& app, GlobalOptions& global) {
+  auto options = std::make_shared<server::ServeOptions>();
+  CLI::App* cmd = app.add_subcommand("serve", "Run the HTTP API and web front end (default 127.0.0.1:8080)");
+  server::add_serve_flags(*cmd, *options, false, false);
+  cmd->callback([options, &global] {
+    options->app.model_path = global.model_path;
+    options->server.threads = global.threads;
+    const int rc = server::run_server(*options);
+    if (rc != 0) throw CLI::RuntimeError(rc);
+  });
+}
+
+}  // namespace throwmap::cli
