@@ -20,7 +20,7 @@ App::CollisionEntry& App::collision(const std::string& mode_name) {
   e->mode = to_string(mode);
   std::string why;
   auto acm = try_load_default_acm(*model_, why, mode);  // the ACM sampled for this mode
-  e->acm_source = acm ? "acm.json" : "adjacent links only (" + why + ")";
+  e->acm_source = acm ? default_acm_path(*model_, mode).filename().string() : "adjacent links only (" + why + ")";
   CollisionOptions options;
   options.mode = mode;
   e->world = std::make_unique<CollisionWorld>(*model_, options, acm ? std::move(*acm) : adjacent_acm(*model_));

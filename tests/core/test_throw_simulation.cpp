@@ -336,8 +336,8 @@ PresetPlan plan_preset(int release_index, bool retarget) {
     const SrmIndex index(map, SrmIndexKind::kVoxelHash);
     ThrowPlanner planner(world, map, index, default_actuator_limits(model));
     ThrowRequest req = paper_preset_request();
-    // The zero pose (arms straight down) touches the hip proxies: arm out by 0.3 rad.
-    req.q_initial = model.zero_configuration();
+    // Start from the home pose with the right arm further out, clear of the hip proxies.
+    req.q_initial = model.home_configuration();
     req.q_initial[*model.find_q("RSR")] = -0.3;
     req.release_index = release_index;
     req.retarget = retarget;
@@ -365,7 +365,7 @@ PresetPlan plan_preset(int release_index, bool retarget) {
 // predicted them (its step entry at the line start).
 TEST(ThrowSimulation, PresetTorqueEventsWhereThePlannerPredictedThem) {
   const PresetPlan p = plan_preset(-1, false);
-  if (!p.ok) GTEST_SKIP() << "planner unavailable: " << p.why;
+  ASSERT_TRUE(p.ok) << "planner failed: " << p.why;
   const Model& m = test::hubo();
   const SimulationResult r = simulate_throw(m, default_actuator_limits(m), p.trajectory, SimulationOptions{});
   ASSERT_EQ(r.status, SimulationStatus::kLanded) << r.message;
@@ -388,7 +388,7 @@ TEST(ThrowSimulation, PresetTorqueEventsWhereThePlannerPredictedThem) {
 // the ball centre at the floor, while the ball touches down with its centre 28.5 mm up).
 TEST(ThrowSimulation, IdealActuatorsLandThePlanNearTheTarget) {
   const PresetPlan p = plan_preset(6, true);
-  if (!p.ok) GTEST_SKIP() << "planner unavailable: " << p.why;
+  ASSERT_TRUE(p.ok) << "planner failed: " << p.why;
   const Model& m = test::hubo();
   SimulationOptions o;
   o.ideal = true;
