@@ -1,4 +1,5 @@
 // `throwmap collide`: is one pose free of self-collision, and which link pairs touch.
+#include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -37,6 +38,10 @@ VecX pose_from_json(const Model& model, const std::string& text, const std::stri
     if (!qi) throw InputError(field, "unknown or fixed joint '" + name + "'");
     if (!value.is_number()) throw InputError(field + " '" + name + "'", "expected a number");
     q[*qi] = value.get<double>();
+    const Joint& joint = model.q_joint(*qi);
+    if (!std::isfinite(q[*qi]) || q[*qi] < joint.lower || q[*qi] > joint.upper)
+      throw InputError(field + " '" + name + "'", "must lie within the joint limits [" + std::to_string(joint.lower) +
+                                                      ", " + std::to_string(joint.upper) + "]");
   }
   return q;
 }
