@@ -13,21 +13,9 @@
 namespace throwmap {
 namespace {
 
-// The shipped ACM, else adjacent pairs plus the pairs touching at the zero pose.
-AllowedCollisionMatrix bench_acm(const Model& model) {
-  std::string why;
-  if (auto acm = try_load_default_acm(model, why)) return *acm;
-  AllowedCollisionMatrix acm = adjacent_acm(model);
-  const CollisionWorld probe(model, CollisionOptions{}, acm);
-  CollisionScratch scratch(probe);
-  for (const auto& c : probe.check(model.zero_configuration(), scratch).contacts)
-    acm.set(c.link_a, c.link_b, AllowReason::kUser);
-  return acm;
-}
-
 struct Setup {
   Model model = load_model(hubo_urdf_path());
-  CollisionWorld world{model, CollisionOptions{}, bench_acm(model)};
+  CollisionWorld world{model, CollisionOptions{}, load_default_acm(model)};
   SparseReachableMap map;
   std::unique_ptr<SrmIndex> index;
   std::unique_ptr<ThrowPlanner> planner;

@@ -22,37 +22,9 @@ namespace {
 
 constexpr int kThreads = 2;
 
-// The shipped ACM when present, else adjacent pairs; plus the pairs that touch at q = 0
-// with both links on the right arm (neighbours in contact, like "always" pairs) or both
-// off it (constant over the whole map: the Hubo's left hand rests on its thigh at q = 0
-// with 5% inflated proxies). Arm-versus-body pairs stay checked.
-AllowedCollisionMatrix bench_acm(const Model& model) {
-  std::string why;
-  auto shipped = try_load_default_acm(model, why);
-  std::fprintf(stderr, "bench_srm: ACM: %s\n", shipped ? "shipped acm.json" : (why + "; adjacent_acm").c_str());
-  AllowedCollisionMatrix acm = shipped ? *shipped : adjacent_acm(model);
-  std::vector<char> moves(model.links.size(), 0);
-  for (std::size_t l = 1; l < model.links.size(); ++l) {
-    const Joint& j = model.joints[static_cast<std::size_t>(model.links[l].parent_joint)];
-    const bool arm = j.name == "RSP" || j.name == "RSR" || j.name == "RSY" || j.name == "REP" || j.name == "RWY" ||
-                     j.name == "RWR" || j.name == "RWP";
-    moves[l] = arm || moves[static_cast<std::size_t>(model.links[l].parent_link)];
-  }
-  const CollisionWorld probe(model, CollisionOptions{}, acm);
-  CollisionScratch scratch(probe);
-  for (const auto& c : probe.check(model.zero_configuration(), scratch).contacts)
-    if (moves[static_cast<std::size_t>(c.link_a)] == moves[static_cast<std::size_t>(c.link_b)]) {
-      acm.set(c.link_a, c.link_b, AllowReason::kUser);
-      std::fprintf(stderr, "bench_srm: allowing static contact %s-%s\n",
-                   model.links[static_cast<std::size_t>(c.link_a)].name.c_str(),
-                   model.links[static_cast<std::size_t>(c.link_b)].name.c_str());
-    }
-  return acm;
-}
-
 struct Hubo {
   Model model = load_model(hubo_urdf_path());
-  CollisionWorld world{model, CollisionOptions{}, bench_acm(model)};
+  CollisionWorld world{model, CollisionOptions{}, load_default_acm(model)};
 };
 
 const Hubo& hubo() {

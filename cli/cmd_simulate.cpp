@@ -10,6 +10,7 @@
 #include "commands.hpp"
 #include "throwmap/actuator_limits.hpp"
 #include "throwmap/error.hpp"
+#include "throwmap/throw_plan_json.hpp"
 #include "throwmap/throw_simulation.hpp"
 
 namespace throwmap::cli {
@@ -83,9 +84,17 @@ std::string read_file(const std::string& path) {
   return ss.str();
 }
 
+// A `throwmap plan` output (it has "request" and "status") or a command file.
+CommandTrajectory read_commands(const Model& model, const std::string& text) {
+  const nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
+  if (j.is_object() && j.contains("request") && j.contains("status"))
+    return command_trajectory(throw_plan_from_json(j, model));
+  return command_trajectory_from_json(text);
+}
+
 void run(const SimulateArgs& a, const GlobalOptions& global) {
   const Model& model = load_selected_model(global);
-  const CommandTrajectory tr = command_trajectory_from_json(read_file(a.plan));
+  const CommandTrajectory tr = read_commands(model, read_file(a.plan));
   SimulationOptions o;
   o.dt = number("--dt", a.dt);
   o.interpolation = interpolation_from_string(a.interpolation);
@@ -149,7 +158,7 @@ void run(const SimulateArgs& a, const GlobalOptions& global) {
 void register_simulate_command(CLI::App& app, GlobalOptions& global) {
   auto args = std::make_shared<SimulateArgs>();
   CLI::App* cmd = app.add_subcommand("simulate", "Execute a throw plan in Bullet physics (PD servo, ball flight)");
-  cmd->add_option("--plan", args->plan, "Command trajectory JSON (docs/simulation.md), '-' for stdin")->required();
+  cmd->add_option("--plan", args->plan, "A `throwmap plan` output or a command trajectory JSON (docs/simulation.md), '-' for stdin")->required();
   cmd->add_flag("--ideal", args->ideal, "Unlimited torque and velocity (and inverse-dynamics feedforward by default)");
   cmd->add_option("--dt", args->dt, "Internal step [s] (default 0.001; T_r must be a multiple)");
   cmd->add_option("--interpolation", args->interpolation, "Command interpolation: linear | zoh (default linear)");

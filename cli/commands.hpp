@@ -26,6 +26,7 @@ void register_collide_command(CLI::App& app, GlobalOptions& global);
 void register_srm_commands(CLI::App& app, GlobalOptions& global);
 void register_simulate_command(CLI::App& app, GlobalOptions& global);
 void register_plan_command(CLI::App& app, GlobalOptions& global);
+void register_render_command(CLI::App& app, GlobalOptions& global);
 
 // Writes `text` to `path`, or to stdout when path is empty or "-".
 void write_output(const std::string& path, const std::string& text);

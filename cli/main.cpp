@@ -7,6 +7,7 @@
 #include "commands.hpp"
 #include "throwmap/error.hpp"
 #include "throwmap/model_loader.hpp"
+#include "throwmap/server/serve_command.hpp"
 
 namespace throwmap::cli {
 
@@ -43,6 +44,8 @@ int main(int argc, char** argv) {
   cli::register_srm_commands(app, global);
   cli::register_plan_command(app, global);
   cli::register_simulate_command(app, global);
+  cli::register_render_command(app, global);
+  cli::register_serve_command(app, global);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -7,7 +7,8 @@ target_include_directories(throwmap_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/incl
 target_include_directories(throwmap_core SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS} ${NANOFLANN_INCLUDE_DIR})
 target_link_libraries(throwmap_core
   PUBLIC Eigen3::Eigen Threads::Threads
-  PRIVATE throwmap_bullet assimp::assimp nlohmann_json::nlohmann_json ${urdfdom_LIBRARIES} throwmap_tinyxml)
+  PUBLIC nlohmann_json::nlohmann_json
+  PRIVATE throwmap_bullet assimp::assimp ${urdfdom_LIBRARIES} throwmap_tinyxml)
 target_compile_definitions(throwmap_core PRIVATE
   THROWMAP_ASSETS_DIR="${THROWMAP_ASSETS_DIR}"
   THROWMAP_VERSION="${PROJECT_VERSION}")

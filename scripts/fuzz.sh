@@ -26,6 +26,9 @@ printf 'POST /api/robot/fk HTTP/1.1\r\nHost: x\r\nContent-Type: application/json
 printf '{"q": {"j2": 1e999}, "mode": "proxy"}' >"$corpus/json"
 printf 'GET /%%2e%%2e/etc/passwd?x=%%zz&y=1 HTTP/1.1\r\n\r\n' >"$corpus/traversal"
 printf '{"chain_base": "base", "chain_tip": "tool", "samples": 8, "active_joints": ["j1"]}' >"$corpus/srm"
+printf '{"preset": "paper", "request": {"t_e": 0.1, "ik": {"method": "dls", "gain": 0.5}, "q_initial": {"j1": 0.2}}}' >"$corpus/plan"
+printf '{"target": [3, 0, -1], "pitch_deg": 45, "style": "underhand", "entry": "moving", "seed": 18446744073709551615}' >"$corpus/request"
+printf '{"plan": "0123456789abcdef", "options": {"dt": 0.001}, "monte_carlo": {"runs": 3}, "wait_ms": 0}' >"$corpus/simulation"
 
 cd "$build"
 ASAN_OPTIONS="detect_leaks=1:abort_on_error=1" \

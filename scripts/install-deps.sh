@@ -14,7 +14,7 @@ if [[ $(id -u) -ne 0 ]]; then SUDO="sudo"; fi
 RUNTIME_PKGS=(
   libbullet3.24 libassimp5 liburdfdom-model3.0 liburdfdom-world3.0 libtinyxml2.6.2v5
   libconsole-bridge1.0 libfcl0.7 libpng16-16
-  libegl1 libegl-mesa0 libgl1-mesa-dri libgles2 ca-certificates curl
+  libegl1 libegl-mesa0 libgl1-mesa-dri libgles2 libopengl0 ca-certificates curl
 )
 BUILD_PKGS=(
   build-essential cmake pkg-config git
@@ -24,7 +24,11 @@ BUILD_PKGS=(
   libpng-dev libstb-dev libegl-dev libgles-dev libgl1-mesa-dri libegl-mesa0
   curl python3
   wrk clang libclang-rt-14-dev
+  gnuplot-nox ffmpeg
+  chromium
 )
+# The web front end's build (Node.js 18+, npm); a Node.js already on the PATH is kept.
+{ command -v node && command -v npm; } >/dev/null 2>&1 || BUILD_PKGS+=(nodejs npm)
 
 export DEBIAN_FRONTEND=noninteractive
 if [[ $runtime_only -eq 1 ]]; then

@@ -6,6 +6,8 @@
 #   scripts/load_check.sh --soak          60 s FK run, RSS sampled every 10 s
 #   scripts/load_check.sh --buffer        time to deliver a 1,000,000-point SRM buffer
 #                                         (builds the map on the small test arm first)
+#   scripts/load_check.sh --plan          p99 latency of plan creation (POST /api/plans, the
+#                                         paper preset) under 8 concurrent clients
 #   SERVER=build/server/throwmap-server THREADS=2 CONNS=32 WRK_THREADS=1 scripts/load_check.sh
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
@@ -99,6 +101,18 @@ case "$mode" in
     bad="$(awk -v want="$((n * 12))" '$1 != 200 || $2 != want' "$work/times" | wc -l)"
     awk '{ printf "%.1f\n", $3 * 1000 }' "$work/times" | sort -n | tr '\n' ' ' |
       awk -v bad="$bad" '{ printf "  ms sorted: %s\n  median %.1f ms  min %.1f ms  max %.1f ms  errors %d\n", $0, ($5 + $6) / 2, $1, $10, bad }'
+    ;;
+  --plan)
+    conns="${CONNS_PLAN:-8}"
+    cat >"$work/plan.lua" <<'LUA'
+wrk.method = "POST"
+wrk.body = '{"preset": "paper", "request": {"retarget": true}}'
+wrk.headers["Content-Type"] = "application/json"
+LUA
+    cat "$work/report.lua" >>"$work/plan.lua"
+    # The first plan builds (or loads) the default right-arm map: not part of the figure.
+    curl -sf -H 'Content-Type: application/json' -d '{"preset": "paper"}' "$base/api/plans" >/dev/null
+    run "plan creation (POST /api/plans, paper preset, retargeted)" "$work/plan.lua" /api/plans
     ;;
   *) echo "load_check: unknown mode $mode" >&2; exit 2 ;;
 esac

@@ -19,6 +19,8 @@ target_compile_definitions(throwmap_server PRIVATE
   THROWMAP_VERSION="${PROJECT_VERSION}"
   THROWMAP_WEB_DIR="${CMAKE_SOURCE_DIR}/web"
   BOOST_ASIO_NO_DEPRECATED)
+# throwmap::render for /api/render.png (EGL offscreen images).
+target_link_libraries(throwmap_server PRIVATE throwmap::render)
 throwmap_warnings(throwmap_server)
 
 add_executable(throwmap-server ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)

@@ -195,4 +195,11 @@ std::optional<AllowedCollisionMatrix> try_load_default_acm(const Model& model, s
   }
 }
 
+AllowedCollisionMatrix load_default_acm(const Model& model, CollisionMode mode) {
+  std::string why;
+  auto acm = try_load_default_acm(model, why, mode);
+  if (!acm) throw InputError("acm", why);
+  return std::move(*acm);
+}
+
 }  // namespace throwmap

@@ -276,6 +276,31 @@ void bounding_sphere(const Shape& shape, Vec3& c_L, double& radius) {
   }
 }
 
+// Bounding capsule (link frame) of a primitive: the cylinder's own axis, a box's longest
+// axis (radius: the half-diagonal of the other two); the sphere (c, r) otherwise.
+void bounding_capsule(const Shape& shape, const Vec3& c_L, double r, btVector3& a_L, btVector3& b_L, btScalar& radius) {
+  Vec3 a = c_L, b = c_L;
+  double rad = r;
+  if (shape.type == ShapeType::kCylinder) {
+    const Vec3 h_L = shape.X_LG.linear() * Vec3(0, 0, shape.length / 2);
+    a = shape.X_LG.translation() - h_L;
+    b = shape.X_LG.translation() + h_L;
+    rad = shape.radius;
+  } else if (shape.type == ShapeType::kBox) {
+    int k = 0;
+    shape.half_extents.maxCoeff(&k);
+    Vec3 axis = Vec3::Zero();
+    axis[k] = shape.half_extents[k];
+    const Vec3 h_L = shape.X_LG.linear() * axis;
+    a = shape.X_LG.translation() - h_L;
+    b = shape.X_LG.translation() + h_L;
+    rad = std::sqrt(shape.half_extents.squaredNorm() - shape.half_extents[k] * shape.half_extents[k]);
+  }
+  a_L = to_bt(a);
+  b_L = to_bt(b);
+  radius = static_cast<btScalar>(rad);
+}
+
 // Triangles of a primitive visual, so mesh mode also covers box/cylinder/sphere shells.
 void tessellate(const Shape& shape, std::vector<Vec3>& vertices, std::vector<Eigen::Vector3i>& triangles) {
   const int base = static_cast<int>(vertices.size());
@@ -385,6 +410,44 @@ double convex_distance(const btConvexShape* a, const btTransform& X_WA, const bt
 bool spheres_apart(const btVector3& ca, btScalar ra, const btVector3& cb, btScalar rb, btScalar extra = 0) {
   const btScalar r = ra + rb + extra;
   return ca.distance2(cb) > r * r;
+}
+
+// Squared distance between segments p1-q1 and p2-q2 (closest points by clamping the
+// parameters of the infinite lines, Ericson, Real-Time Collision Detection 5.1.9).
+btScalar segment_distance2(const btVector3& p1, const btVector3& q1, const btVector3& p2, const btVector3& q2) {
+  const btVector3 d1 = q1 - p1, d2 = q2 - p2, r = p1 - p2;
+  const btScalar a = d1.dot(d1), e = d2.dot(d2), f = d2.dot(r);
+  constexpr btScalar kTiny = btScalar(1e-12);
+  btScalar s = 0, t = 0;
+  if (a <= kTiny && e <= kTiny) return r.length2();
+  if (a <= kTiny) {
+    t = btClamped(f / e, btScalar(0), btScalar(1));
+  } else {
+    const btScalar c = d1.dot(r);
+    if (e <= kTiny) {
+      s = btClamped(-c / a, btScalar(0), btScalar(1));
+    } else {
+      const btScalar b = d1.dot(d2), denom = a * e - b * b;
+      s = denom > kTiny ? btClamped((b * f - c * e) / denom, btScalar(0), btScalar(1)) : btScalar(0);
+      t = (b * s + f) / e;
+      if (t < 0) {
+        t = 0;
+        s = btClamped(-c / a, btScalar(0), btScalar(1));
+      } else if (t > 1) {
+        t = 1;
+        s = btClamped((b - c) / a, btScalar(0), btScalar(1));
+      }
+    }
+  }
+  return ((p1 + d1 * s) - (p2 + d2 * t)).length2();
+}
+
+// Conservative: true only when the bounding capsules of two prims are apart (by more than
+// `extra`), so the prims are too. 1e-5 m of slack absorbs float rounding.
+bool capsules_apart(const CollisionScratch::Impl& s, const BulletPrim& pa, std::size_t a, const BulletPrim& pb,
+                    std::size_t b, btScalar extra = 0) {
+  const btScalar r = pa.cap_radius + pb.cap_radius + extra + btScalar(1e-5);
+  return segment_distance2(s.cap_a_W[a], s.cap_b_W[a], s.cap_a_W[b], s.cap_b_W[b]) > r * r;
 }
 
 // Does segment pq (signed plane distances dp, dq) pierce triangle t with normal n?
@@ -620,6 +683,8 @@ CollisionWorld::CollisionWorld(const Model& model, const CollisionOptions& optio
         bounding_sphere(shape, c, r);
         prim.p_LS = to_bt(c);
         prim.radius = static_cast<btScalar>(r + slack);
+        bounding_capsule(shape, c, r, prim.cap_a_L, prim.cap_b_L, prim.cap_radius);
+        prim.cap_radius += static_cast<btScalar>(slack);
         centres.push_back(c);
         radii.push_back(r + slack);
         w.prims.push_back(std::move(prim));
@@ -712,6 +777,8 @@ CollisionScratch::Impl::Impl(const CollisionWorld::Impl& w)
       p_WS(w.links.size(), btVector3(0, 0, 0)),
       X_WG(w.prims.size(), btTransform::getIdentity()),
       p_WSp(w.prims.size(), btVector3(0, 0, 0)),
+      cap_a_W(w.prims.size(), btVector3(0, 0, 0)),
+      cap_b_W(w.prims.size(), btVector3(0, 0, 0)),
       cache(w.pairs.size()) {}
 
 CollisionScratch::CollisionScratch(const CollisionWorld& world)
@@ -744,6 +811,8 @@ void collision_prepare(const CollisionWorld::Impl& w, const VecX& q, CollisionSc
       const auto pi = static_cast<std::size_t>(p);
       s.X_WG[pi] = s.X_WL[li] * w.prims[pi].X_LG;
       s.p_WSp[pi] = s.X_WL[li](w.prims[pi].p_LS);
+      s.cap_a_W[pi] = s.X_WL[li](w.prims[pi].cap_a_L);
+      s.cap_b_W[pi] = s.X_WL[li](w.prims[pi].cap_b_L);
     }
   }
   s.posed = true;
@@ -764,6 +833,7 @@ bool collision_pair(const CollisionWorld::Impl& w, int pi, bool want_depth, Coll
     for (int j = gb.prim_begin; j < gb.prim_end; ++j) {
       const auto jj = static_cast<std::size_t>(j);
       if (spheres_apart(s.p_WSp[ii], w.prims[ii].radius, s.p_WSp[jj], w.prims[jj].radius)) continue;
+      if (capsules_apart(s, w.prims[ii], ii, w.prims[jj], jj)) continue;
       const double d =
           convex_distance(w.prims[ii].shape.get(), s.X_WG[ii], w.prims[jj].shape.get(), s.X_WG[jj], want_depth, s);
       if (d < 0) {
@@ -795,6 +865,7 @@ double collision_pair_distance(const CollisionWorld::Impl& w, int pi, double cut
     for (int j = gb.prim_begin; j < gb.prim_end; ++j) {
       const auto jj = static_cast<std::size_t>(j);
       if (spheres_apart(s.p_WSp[ii], w.prims[ii].radius, s.p_WSp[jj], w.prims[jj].radius, cut)) continue;
+      if (capsules_apart(s, w.prims[ii], ii, w.prims[jj], jj, cut)) continue;
       best = std::min(best, convex_distance(w.prims[ii].shape.get(), s.X_WG[ii], w.prims[jj].shape.get(), s.X_WG[jj], false, s));
     }
   }

@@ -22,6 +22,10 @@ struct BulletPrim {
   btTransform X_LG;
   btVector3 p_LS;  // bounding sphere centre, link frame
   btScalar radius = 0;
+  // Bounding capsule (segment a-b, link frame, and radius): far tighter than the sphere
+  // around long cylinders and boxes, and its test costs a fraction of a GJK query.
+  btVector3 cap_a_L, cap_b_L;
+  btScalar cap_radius = 0;
 };
 
 // Triangles of a link's shells in the link frame, for btGImpactQuantizedBvh.
@@ -81,6 +85,7 @@ struct CollisionScratch::Impl {
   std::vector<btVector3> p_WS;      // link bounding-sphere centres, world
   std::vector<btTransform> X_WG;    // prims
   std::vector<btVector3> p_WSp;     // prim bounding-sphere centres, world
+  std::vector<btVector3> cap_a_W, cap_b_W;  // prim bounding-capsule segments, world
 
   struct PairCache {
     std::uint64_t version_a = ~std::uint64_t{0};

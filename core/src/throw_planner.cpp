@@ -260,6 +260,8 @@ ThrowPlan ThrowPlanner::Impl::plan(const ThrowRequest& in) {
   out.srm_samples = map.size();
   for (int qi : chain_q) out.joint_names.push_back(model.q_joint(qi).name);
   out.chain_q = chain_q;
+  out.grasp_link = model.links[static_cast<std::size_t>(binding.chain.tip_link)].name;
+  out.p_TP = binding.chain.p_TP;
 
   ReleaseRequest rr;
   rr.p_WT = r.p_WT;

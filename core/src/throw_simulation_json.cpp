@@ -175,8 +175,9 @@ std::string to_json(const SimulationResult& r, bool with_series, int indent) {
                             {"qd_cmd", js.qd_cmd},   {"qd", js.qd},       {"qdd_cmd", js.qdd_cmd},
                             {"qdd", js.qdd},         {"tau", js.tau},     {"tau_demand", js.tau_demand}});
     s["joints"] = joints;
-    json com = json::array(), F = json::array(), M = json::array(), cop = json::array();
+    json com = json::array(), F = json::array(), M = json::array(), cop = json::array(), ball = json::array();
     for (std::size_t i = 0; i < r.t.size(); ++i) {
+      if (i < r.ball_W.size()) ball.push_back(vec(r.ball_W[i]));
       com.push_back(vec(r.com_W[i]));
       F.push_back(vec(r.base_force_W[i]));
       M.push_back(vec(r.base_moment_W[i]));
@@ -186,6 +187,7 @@ std::string to_json(const SimulationResult& r, bool with_series, int indent) {
     s["base_force"] = F;
     s["base_moment"] = M;
     s["cop"] = cop;
+    s["ball"] = ball;
     s["energy"] = r.energy;
     s["actuator_work"] = r.actuator_work;
     j["series"] = s;

@@ -1,6 +1,6 @@
 // libFuzzer target for the request decoders: raw bytes through Beast's HTTP parser (with
 // the server's limits), then the router on a test App (target splitting, percent
-// decoding, JSON body decoding, configurations, the static resolver). Any 500 or crash is
+// decoding, JSON body decoding, configurations, plan requests, the static resolver). Any 500 or crash is
 // a finding: bad input must always come back as a 4xx.
 #include <boost/beast/core/flat_buffer.hpp>
 #include <boost/beast/http.hpp>
@@ -14,6 +14,7 @@
 #include "throwmap/server/app.hpp"
 #include "throwmap/server/decode.hpp"
 #include "throwmap/server/static_files.hpp"
+#include "throwmap/throw_plan_json.hpp"
 
 namespace http = boost::beast::http;
 using namespace throwmap::server;
@@ -64,6 +65,22 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       } catch (const ApiError&) {  // already ended: fine
       }
     }
+  }
+
+  // Plan and simulation bodies: the request decoder in core, then the routes (on the arm
+  // a plan stops at its map: 404 / 422, never 5xx).
+  {
+    const auto j = nlohmann::json::parse(bytes, nullptr, false);
+    if (!j.is_discarded()) {
+      try {
+        (void)throwmap::throw_request_from_json(j, app().model());
+      } catch (const throwmap::InputError&) {
+      }
+    }
+  }
+  for (const char* target : {"/api/plans", "/api/simulations"}) {
+    body_only.target = target;
+    if (app().router().dispatch(body_only).status >= 500) std::abort();
   }
 
   // 2. As a whole HTTP request through Beast's parser with the session's limits.

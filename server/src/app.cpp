@@ -86,6 +86,7 @@ App::App(AppConfig config) : config_(std::move(config)), started_(std::chrono::s
   model_ = std::make_unique<const Model>(
       load_model(config_.model_path.empty() ? hubo_urdf_path() : config_.model_path));
   jobs_ = std::make_unique<JobManager>(config_.data_dir, config_.jobs);
+  plans_ = std::make_unique<PlanStore>(config_.data_dir, *model_, config_.max_plans);
   visual_meshes_ = build_mesh_set(*model_, false);
   collision_meshes_ = build_mesh_set(*model_, true);
   add_meta_routes(*this, router_);
@@ -93,6 +94,9 @@ App::App(AppConfig config) : config_(std::move(config)), started_(std::chrono::s
   add_collision_routes(*this, router_);
   add_job_routes(*this, router_);
   add_srm_routes(*this, router_);
+  add_plan_routes(*this, router_);
+  add_simulation_routes(*this, router_);
+  add_render_routes(*this, router_);
   add_static_routes(*this, router_);
 }
 

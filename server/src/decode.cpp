@@ -107,7 +107,9 @@ nlohmann::json parse_json_body(const Request& req, const DecodeLimits& limits) {
   if (!req.content_type.empty()) {
     const std::string_view ct(req.content_type);
     const std::string_view base = ct.substr(0, ct.find(';'));
-    if (base != "application/json" && base != "text/json")
+    // curl's -d sends application/x-www-form-urlencoded: read it as JSON too, so
+    // `curl -d '{...}'` works without a -H; any other type is refused.
+    if (base != "application/json" && base != "text/json" && base != "application/x-www-form-urlencoded")
       throw ApiError(415, "unsupported_media_type", "the body must be application/json", "Content-Type");
   }
   if (req.body.empty()) throw bad_request("the request needs a JSON object body");

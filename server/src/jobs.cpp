@@ -412,6 +412,16 @@ void JobManager::finish(const std::shared_ptr<Job>& job, JobState state, nlohman
   job->progress = info.progress;
   job->fn = nullptr;
   ++job->version;
+  ended_.notify_all();
+}
+
+std::optional<JobInfo> JobManager::wait_for_end(const std::string& id, std::chrono::milliseconds timeout) const {
+  std::unique_lock lock(mutex_);
+  const auto it = jobs_.find(id);
+  if (it == jobs_.end()) return std::nullopt;
+  const std::shared_ptr<Job> job = it->second;
+  ended_.wait_for(lock, timeout, [&] { return is_terminal(job->state); });
+  return snapshot(*job);
 }
 
 void JobManager::persist(const JobInfo& info) {

@@ -60,6 +60,13 @@ int run_server(ServeOptions o) {
   try {
     o.server.threads = resolve_threads(o.server.threads);
     o.app.static_dir = o.static_dir.empty() ? default_static_dir(THROWMAP_WEB_DIR) : std::filesystem::path(o.static_dir);
+    if (o.static_dir.empty() && o.app.static_dir.empty()) {
+      // Installed (cmake --install, the container): <prefix>/bin/.. /share/throwmap/web.
+      std::error_code ec;
+      const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+      const auto installed = exe.parent_path().parent_path() / "share" / "throwmap" / "web";
+      if (!ec && std::filesystem::is_regular_file(installed / "index.html", ec)) o.app.static_dir = installed;
+    }
     // Fail on a bad host before the model load so the error is immediate.
     if (!is_loopback_host(o.server.host) && o.app.token.empty())
       throw InputError("--host", "binding the non-loopback address '" + o.server.host +

@@ -79,27 +79,4 @@ inline SrmRequest srm_arm_request(std::uint64_t samples = 20000, std::uint64_t s
   return r;
 }
 
-// The shipped ACM when present, else adjacent pairs; plus the pairs that touch at q = 0
-// with both links on the right arm (neighbours in contact, like "always" pairs) or both
-// off it (constant over the whole map: the Hubo's left hand rests on its thigh at q = 0
-// with 5% inflated proxies). Arm-versus-body pairs stay checked.
-inline AllowedCollisionMatrix hubo_srm_acm(const Model& model) {
-  std::string why;
-  auto shipped = try_load_default_acm(model, why);
-  AllowedCollisionMatrix acm = shipped ? *shipped : adjacent_acm(model);
-  std::vector<char> moves(model.links.size(), 0);
-  for (std::size_t l = 1; l < model.links.size(); ++l) {
-    const Joint& j = model.joints[static_cast<std::size_t>(model.links[l].parent_joint)];
-    const bool arm = j.name == "RSP" || j.name == "RSR" || j.name == "RSY" || j.name == "REP" || j.name == "RWY" ||
-                     j.name == "RWR" || j.name == "RWP";
-    moves[l] = arm || moves[static_cast<std::size_t>(model.links[l].parent_link)];
-  }
-  const CollisionWorld probe(model, CollisionOptions{}, acm);
-  CollisionScratch scratch(probe);
-  for (const auto& c : probe.check(model.zero_configuration(), scratch).contacts)
-    if (moves[static_cast<std::size_t>(c.link_a)] == moves[static_cast<std::size_t>(c.link_b)])
-      acm.set(c.link_a, c.link_b, AllowReason::kUser);
-  return acm;
-}
-
 }  // namespace throwmap::test

@@ -209,7 +209,7 @@ TEST(SparseReachableMap, ProgressReachesTheEnd) {
 TEST(SparseReachableMap, HuboRightArmIsSane) {
   if (!std::filesystem::exists(test::hubo_urdf())) GTEST_SKIP() << "Hubo model not installed";
   const Model model = load_model(test::hubo_urdf());
-  CollisionWorld world(model, CollisionOptions{}, test::hubo_srm_acm(model));
+  CollisionWorld world(model, CollisionOptions{}, load_default_acm(model));
   SrmRequest r;
   r.chain_base = "Torso";
   r.chain_tip = "rightHandGrasp";

@@ -14,23 +14,9 @@
 namespace throwmap {
 namespace {
 
-// The shipped ACM when present, else adjacent pairs plus every pair touching at the zero
-// pose: the hanging right hand touches the thigh proxies by a few mm there, and the
-// planner's default initial pose is the zero pose.
-AllowedCollisionMatrix planning_acm(const Model& model) {
-  std::string why;
-  if (auto acm = try_load_default_acm(model, why)) return *acm;
-  AllowedCollisionMatrix acm = adjacent_acm(model);
-  const CollisionWorld probe(model, CollisionOptions{}, acm);
-  CollisionScratch scratch(probe);
-  for (const auto& c : probe.check(model.zero_configuration(), scratch).contacts)
-    acm.set(c.link_a, c.link_b, AllowReason::kUser);
-  return acm;
-}
-
 struct HuboPlanning {
   Model model = load_model(test::hubo_urdf());
-  CollisionWorld world{model, CollisionOptions{}, planning_acm(model)};
+  CollisionWorld world{model, CollisionOptions{}, load_default_acm(model)};
   SparseReachableMap map;
   std::unique_ptr<SrmIndex> index;
   HuboPlanning() {

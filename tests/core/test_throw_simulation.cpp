@@ -323,7 +323,7 @@ PresetPlan plan_preset(int release_index, bool retarget) {
   PresetPlan out;
   const Model& model = test::hubo();
   try {
-    CollisionWorld world{model, CollisionOptions{}, test::hubo_srm_acm(model)};
+    CollisionWorld world{model, CollisionOptions{}, load_default_acm(model)};
     SrmRequest r;
     r.chain_base = "Torso";
     r.chain_tip = "rightHandGrasp";

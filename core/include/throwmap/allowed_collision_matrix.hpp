@@ -67,6 +67,8 @@ std::filesystem::path default_acm_path(const Model& model, CollisionMode mode = 
 // `why` says what was wrong (callers fall back to adjacent_acm and warn).
 std::optional<AllowedCollisionMatrix> try_load_default_acm(const Model& model, std::string& why,
                                                             CollisionMode mode = CollisionMode::kProxy);
+// The shipped ACM, required: InputError (field "acm") saying why it cannot be used.
+AllowedCollisionMatrix load_default_acm(const Model& model, CollisionMode mode = CollisionMode::kProxy);
 
 // Model hashes are written as 16 lower-case hex digits ("0x" prefix-free).
 std::string hash_to_hex(std::uint64_t hash);

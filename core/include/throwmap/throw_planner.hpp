@@ -156,6 +156,8 @@ struct ThrowPlan {
   double plan_seconds = 0.0;
   std::vector<std::string> joint_names;       // of the chain, in chain order
   std::vector<int> chain_q;                   // their q indices
+  std::string grasp_link;                     // the chain's tip link: its point P holds the ball
+  Vec3 p_TP = Vec3::Zero();                   // P in the tip link frame
 };
 
 // One planner per thread: holds scratch state. The model, world, map and index must

@@ -13,6 +13,7 @@
 #include "throwmap/model.hpp"
 #include "throwmap/server/decode.hpp"
 #include "throwmap/server/jobs.hpp"
+#include "throwmap/server/plan_store.hpp"
 #include "throwmap/server/router.hpp"
 
 namespace throwmap {
@@ -32,6 +33,11 @@ struct AppConfig {
   std::uint64_t max_srm_samples = 5'000'000;  // per SRM build request
   std::size_t max_slice_points = 500'000;     // per JSON cross-section
   int srm_threads = 0;                        // sampler threads per build (0: all cores)
+  std::size_t max_plans = 256;                // kept in memory and on disk; the oldest go first
+  int max_concurrent_plans = 0;               // planner runs at once before 503 (0: 2 x cores)
+  std::uint64_t default_srm_samples = 100'000;  // the right-arm map plans use when they name none
+  int max_monte_carlo_runs = 500;             // per simulation request
+  int max_wait_ms = 10'000;                   // longest a POST may wait for its job to end
   std::chrono::milliseconds sse_poll_interval{100};
   std::chrono::seconds sse_heartbeat{15};
 };
@@ -46,6 +52,7 @@ class App {
   const AppConfig& config() const { return config_; }
   const Model& model() const { return *model_; }
   JobManager& jobs() { return *jobs_; }
+  PlanStore& plans() { return *plans_; }
   const Router& router() const { return router_; }
   Router& router() { return router_; }
   double uptime_s() const;
@@ -66,6 +73,7 @@ class App {
   AppConfig config_;
   std::unique_ptr<const Model> model_;
   std::unique_ptr<JobManager> jobs_;
+  std::unique_ptr<PlanStore> plans_;
   Router router_;
   std::chrono::steady_clock::time_point started_;
   MeshSet visual_meshes_;
@@ -80,6 +88,9 @@ void add_robot_routes(App& app, Router& r);
 void add_collision_routes(App& app, Router& r);
 void add_job_routes(App& app, Router& r);
 void add_srm_routes(App& app, Router& r);
+void add_plan_routes(App& app, Router& r);
+void add_simulation_routes(App& app, Router& r);
+void add_render_routes(App& app, Router& r);
 void add_static_routes(App& app, Router& r);
 
 // The OpenAPI 3 document served at /api/openapi.json (embedded at build time).

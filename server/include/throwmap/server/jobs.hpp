@@ -58,7 +58,7 @@ class JobContext {
 using JobFn = std::function<nlohmann::json(JobContext&)>;
 
 struct JobLimits {
-  int workers = 1;
+  int workers = 2;  // a short simulation can run beside a long SRM build
   std::size_t queue_capacity = 16;  // queued (not yet running) jobs
   std::size_t max_stored = 256;     // jobs kept (any state); the client deletes old ones
 };
@@ -97,6 +97,8 @@ class JobManager {
   std::string submit(const std::string& kind, nlohmann::json params, JobFn fn);
 
   std::optional<JobInfo> get(const std::string& id) const;
+  // Blocks until the job has ended or `timeout` passed; its snapshot then (nullopt when unknown).
+  std::optional<JobInfo> wait_for_end(const std::string& id, std::chrono::milliseconds timeout) const;
   // Newest first; `kind` filters when non-empty.
   std::vector<JobInfo> list(const std::string& kind = {}) const;
   // Requests a stop: queued jobs become cancelled at once, running ones at their next
@@ -132,6 +134,7 @@ class JobManager {
   JobLimits limits_;
   mutable std::mutex mutex_;
   std::condition_variable cv_;
+  mutable std::condition_variable ended_;  // notified when a job reaches a terminal state
   std::map<std::string, std::shared_ptr<Job>> jobs_;
   std::deque<std::shared_ptr<Job>> queue_;
   std::vector<std::thread> workers_;

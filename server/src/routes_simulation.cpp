@@ -1,0 +1,351 @@
+// Simulations of a plan in Bullet physics, as jobs (kind "simulation"): status, cancel,
+// events and delete are the job routes too. Artifacts: result.json (core's result JSON
+// with the time series, the plan id, the options and q_rest), series.csv.
+// POST waits up to wait_ms for the end, so a short run answers in one round trip.
+#include <list>
+#include <mutex>
+
+#include "json_util.hpp"
+#include "throwmap/actuator_limits.hpp"
+#include "throwmap/error.hpp"
+#include "throwmap/kinematics.hpp"
+#include "throwmap/server/app.hpp"
+#include "throwmap/throw_plan_json.hpp"
+#include "throwmap/throw_simulation.hpp"
+
+namespace throwmap::server {
+
+namespace {
+
+constexpr const char* kKind = "simulation";
+constexpr std::size_t kMaxFrames = 5000;
+
+// get_number & co. look the key up in the object and report it under that name, so the
+// nested objects are re-keyed once with their dotted names ("options.dt").
+nlohmann::json dotted(const nlohmann::json& obj, const std::string& prefix) {
+  nlohmann::json out = nlohmann::json::object();
+  for (const auto& [k, v] : obj.items()) out[prefix + k] = v;
+  return out;
+}
+
+SimulationOptions decode_options(const nlohmann::json& raw) {
+  SimulationOptions o;
+  if (raw.is_null()) return o;
+  if (!raw.is_object()) throw ApiError(400, "bad_request", "must be an object", "options");
+  reject_unknown_fields(raw, {"dt", "interpolation", "bandwidth_hz", "damping_ratio", "feedforward", "ideal",
+                              "drag_coefficient", "time_cap", "record_every", "ball_radius", "ball_mass"});
+  const nlohmann::json j = dotted(raw, "options.");
+  o.dt = require_range(get_number(j, "options.dt", o.dt), 1e-4, 0.01, "options.dt");
+  o.ideal = get_bool(j, "options.ideal", false);
+  try {
+    o.interpolation = interpolation_from_string(get_string(j, "options.interpolation", std::string("linear")));
+    // Ideal actuators track with computed torque unless told otherwise (as the CLI).
+    o.feedforward = feedforward_from_string(
+        get_string(j, "options.feedforward", std::string(o.ideal ? "inverse_dynamics" : "none")));
+  } catch (const InputError& e) {
+    throw ApiError(422, "invalid_value", e.rule(), "options." + e.field());
+  }
+  o.bandwidth_hz = require_range(get_number(j, "options.bandwidth_hz", o.bandwidth_hz), 0.1, 200, "options.bandwidth_hz");
+  o.damping_ratio = require_range(get_number(j, "options.damping_ratio", o.damping_ratio), 0.05, 10, "options.damping_ratio");
+  o.drag_coefficient = require_range(get_number(j, "options.drag_coefficient", 0.0), 0, 5, "options.drag_coefficient");
+  o.time_cap = require_range(get_number(j, "options.time_cap", 0.0), 0, 30, "options.time_cap");
+  o.record_every = static_cast<int>(get_integer(j, "options.record_every", 1, 1000, 1));
+  o.ball_radius = require_range(get_number(j, "options.ball_radius", o.ball_radius), 0.005, 0.2, "options.ball_radius");
+  o.ball_mass = require_range(get_number(j, "options.ball_mass", o.ball_mass), 0.001, 5, "options.ball_mass");
+  return o;
+}
+
+struct MonteCarloRequest {
+  bool enabled = false;
+  MonteCarloOptions options;
+};
+
+MonteCarloRequest decode_monte_carlo(const nlohmann::json& body, int max_runs) {
+  MonteCarloRequest m;
+  const auto it = body.find("monte_carlo");
+  if (it == body.end() || it->is_null()) return m;
+  if (!it->is_object()) throw ApiError(400, "bad_request", "must be an object", "monte_carlo");
+  reject_unknown_fields(*it, {"runs", "seed", "release_jitter_ms", "tracking_noise_rad"});
+  const nlohmann::json j = dotted(*it, "monte_carlo.");
+  m.enabled = true;
+  m.options.runs = static_cast<int>(get_integer(j, "monte_carlo.runs", 1, max_runs, 100));
+  m.options.seed = static_cast<std::uint64_t>(
+      get_integer(j, "monte_carlo.seed", 0, std::numeric_limits<long long>::max(), 1));
+  m.options.release_jitter_s =
+      require_range(get_number(j, "monte_carlo.release_jitter_ms", 2.0), 0, 100, "monte_carlo.release_jitter_ms") * 1e-3;
+  m.options.tracking_noise_rad =
+      require_range(get_number(j, "monte_carlo.tracking_noise_rad", 0.002), 0, 0.5, "monte_carlo.tracking_noise_rad");
+  return m;
+}
+
+nlohmann::json sim_json(const JobInfo& info) {
+  nlohmann::json j = info.to_json(true);
+  const std::string base = "/api/simulations/" + info.id;
+  j["links"] = {{"self", base},
+                {"job", "/api/jobs/" + info.id},
+                {"events", "/api/jobs/" + info.id + "/events"},
+                {"series", base + "/series"},
+                {"csv", base + "/series.csv"},
+                {"poses", base + "/poses"},
+                {"download", base + "/result.json"}};
+  return j;
+}
+
+JobInfo require_sim(App& app, const Request& req, bool done) {
+  auto info = app.jobs().get(req.param("id"));
+  if (!info || info->kind != kKind) throw ApiError(404, "not_found", "no simulation '" + req.param("id") + "'", "id");
+  if (done && info->state != JobState::kDone)
+    throw ApiError(409, "conflict", std::string("the simulation has not finished (job ") + to_string(info->state) + ")",
+                   "id");
+  return *info;
+}
+
+// The parsed result.json of the last simulations served (they never change once done).
+class ResultCache {
+ public:
+  std::shared_ptr<const nlohmann::json> get(JobManager& jobs, const std::string& id) {
+    {
+      std::lock_guard lock(mutex_);
+      for (auto it = entries_.begin(); it != entries_.end(); ++it)
+        if (it->first == id) {
+          entries_.splice(entries_.begin(), entries_, it);
+          return it->second;
+        }
+    }
+    const auto path = jobs.artifact(id, "result.json");
+    if (!path) throw ApiError(404, "not_found", "the result of '" + id + "' is missing", "id");
+    auto j = std::make_shared<const nlohmann::json>(nlohmann::json::parse(read_file_bytes(*path)));
+    std::lock_guard lock(mutex_);
+    entries_.emplace_front(id, j);
+    if (entries_.size() > 4) entries_.pop_back();
+    return j;
+  }
+
+ private:
+  std::mutex mutex_;
+  std::list<std::pair<std::string, std::shared_ptr<const nlohmann::json>>> entries_;
+};
+
+// every=N keeps every N-th record; max_frames=M (instead) picks the smallest such N.
+std::size_t decimation(const Request& req, std::size_t n) {
+  if (req.query_value("max_frames")) {
+    if (req.query_value("every")) throw ApiError(400, "bad_request", "give every or max_frames, not both", "max_frames");
+    const auto m = static_cast<std::size_t>(query_integer(req, "max_frames", 1, static_cast<long long>(kMaxFrames), 1));
+    return std::max<std::size_t>(1, (n + m - 1) / m);
+  }
+  const auto every = static_cast<std::size_t>(query_integer(req, "every", 1, 100000, 1));
+  if ((n + every - 1) / every > kMaxFrames)
+    throw ApiError(422, "invalid_value",
+                   "gives " + std::to_string((n + every - 1) / every) + " samples; at most " + std::to_string(kMaxFrames) +
+                       " (raise every to " + std::to_string((n + kMaxFrames - 1) / kMaxFrames) + ")",
+                   "every");
+  return every;
+}
+
+nlohmann::json take_every(const nlohmann::json& a, std::size_t every) {
+  if (every == 1 || !a.is_array()) return a;
+  nlohmann::json out = nlohmann::json::array();
+  for (std::size_t i = 0; i < a.size(); i += every) out.push_back(a[i]);
+  return out;
+}
+
+}  // namespace
+
+void add_simulation_routes(App& app, Router& r) {
+  auto results = std::make_shared<ResultCache>();
+
+  r.add(Method::kPost, "/api/simulations",
+        "Simulate a plan in Bullet (a job; answers 201 with the result when it ends within wait_ms, else 202)",
+        [&app](Request& req) {
+          const auto body = parse_json_body(req, app.config().decode);
+          reject_unknown_fields(body, {"plan", "options", "monte_carlo", "wait_ms"});
+          const std::string plan_id = get_string(body, "plan");
+          const auto stored = JobManager::valid_id(plan_id) ? app.plans().get(plan_id) : nullptr;
+          if (!stored) throw ApiError(404, "not_found", "no plan '" + plan_id + "'", "plan");
+          if (stored->plan.status != PlanStatus::kOk)
+            throw ApiError(409, "conflict",
+                           std::string("the plan has no trajectory (status ") + to_string(stored->plan.status) + ")",
+                           "plan");
+          const SimulationOptions options = decode_options(body.value("options", nlohmann::json()));
+          const MonteCarloRequest mc = decode_monte_carlo(body, app.config().max_monte_carlo_runs);
+          const int wait_ms = static_cast<int>(get_integer(body, "wait_ms", 0, app.config().max_wait_ms, 0));
+          const CommandTrajectory commands = command_trajectory(stored->plan);
+          {
+            // One step now, so impossible combinations (T_r not a multiple of dt, ...) are a
+            // 422 here rather than a failed job.
+            SimulationOptions probe = options;
+            probe.time_cap = options.dt;
+            probe.record_every = 0;
+            try {
+              simulate_throw(app.model(), default_actuator_limits(app.model()), commands, probe);
+            } catch (const InputError& e) {
+              throw ApiError(422, "invalid_value", e.rule(), "options." + e.field());
+            }
+          }
+          nlohmann::json params = body;
+          params.erase("wait_ms");
+          const Model* model = &app.model();
+          const std::string pid = stored->id;
+          const std::string id = app.jobs().submit(kKind, params, [model, commands, options, mc, pid](JobContext& ctx) {
+            const ActuatorLimits limits = default_actuator_limits(*model);
+            ctx.progress(0.0, "simulating");
+            const SimulationResult res = simulate_throw(*model, limits, commands, options);
+            ctx.throw_if_cancelled();
+            nlohmann::json full = nlohmann::json::parse(to_json(res, true, -1));
+            full["plan"] = pid;
+            nlohmann::json q_rest = nlohmann::json::object();
+            for (int i = 0; i < model->nq(); ++i) q_rest[model->q_joint(i).name] = commands.q_rest[i];
+            full["q_rest"] = q_rest;
+            full["options"] = {{"dt", options.dt},
+                               {"interpolation", to_string(options.interpolation)},
+                               {"bandwidth_hz", options.bandwidth_hz},
+                               {"damping_ratio", options.damping_ratio},
+                               {"feedforward", to_string(options.feedforward)},
+                               {"ideal", options.ideal},
+                               {"drag_coefficient", options.drag_coefficient},
+                               {"ball_radius", options.ball_radius},
+                               {"ball_mass", options.ball_mass}};
+            nlohmann::json summary = full;
+            summary.erase("series");
+            if (mc.enabled) {
+              ctx.progress(0.3, "monte carlo");
+              MonteCarloOptions m = mc.options;
+              m.threads = 0;
+              nlohmann::json mcj = nlohmann::json::parse(to_json(simulate_monte_carlo(*model, limits, commands, options, m), -1));
+              mcj["seed"] = m.seed;
+              mcj["release_jitter_s"] = m.release_jitter_s;
+              mcj["tracking_noise_rad"] = m.tracking_noise_rad;
+              full["monte_carlo"] = mcj;
+              summary["monte_carlo"] = std::move(mcj);
+            }
+            ctx.throw_if_cancelled();
+            ctx.progress(0.95, "writing");
+            ctx.write_artifact("result.json", full.dump());
+            ctx.write_artifact("series.csv", time_series_csv(res));
+            return summary;
+          });
+          std::optional<JobInfo> info = app.jobs().get(id);
+          if (wait_ms > 0) info = app.jobs().wait_for_end(id, std::chrono::milliseconds(wait_ms));
+          const bool ended = info && is_terminal(info->state);
+          Response res = Response::json(sim_json(*info), ended ? 201 : 202);
+          res.headers.emplace_back("Location", "/api/simulations/" + id);
+          return res;
+        });
+
+  r.add(Method::kGet, "/api/simulations", "Simulations, newest first", [&app](Request&) {
+    nlohmann::json sims = nlohmann::json::array();
+    for (const auto& j : app.jobs().list(kKind)) sims.push_back(j.to_json(false));
+    return Response::json({{"simulations", std::move(sims)}});
+  });
+
+  r.add(Method::kGet, "/api/simulations/{id}", "One simulation: its job state and, once done, the result summary",
+        [&app](Request& req) { return Response::json(sim_json(require_sim(app, req, false))); });
+
+  r.add(Method::kDelete, "/api/simulations/{id}", "Delete a simulation (409 while it runs: cancel first)",
+        [&app](Request& req) {
+          require_sim(app, req, false);
+          app.jobs().remove(req.param("id"));
+          return Response::bytes({}, "application/json", 204);
+        });
+
+  r.add(Method::kGet, "/api/simulations/{id}/result.json", "The whole result (summary and time series) as a download",
+        [&app](Request& req) {
+          const JobInfo info = require_sim(app, req, true);
+          const auto path = app.jobs().artifact(info.id, "result.json");
+          if (!path) throw ApiError(404, "not_found", "the result file is missing", "id");
+          Response res = Response::bytes(read_file_bytes(*path), "application/json");
+          res.headers.emplace_back("Content-Disposition", "attachment; filename=\"simulation-" + info.id + ".json\"");
+          return res;
+        });
+
+  r.add(Method::kGet, "/api/simulations/{id}/series",
+        "Time series (every N-th record): commanded vs measured q, qd, qdd, torque per joint, with the actuator limits",
+        [&app, results](Request& req) {
+          const JobInfo info = require_sim(app, req, true);
+          const auto full = results->get(app.jobs(), info.id);
+          const nlohmann::json& s = full->at("series");
+          const std::size_t every = decimation(req, s.at("t").size());
+          const ActuatorLimits limits = default_actuator_limits(app.model());
+          nlohmann::json joints = nlohmann::json::array();
+          for (const auto& jj : s.at("joints")) {
+            nlohmann::json o = nlohmann::json::object();
+            for (const auto& [k, v] : jj.items()) o[k] = k == "name" ? v : take_every(v, every);
+            const auto qi = app.model().find_q(jj.at("name").get<std::string>());
+            if (qi) {
+              const Joint& joint = app.model().q_joint(*qi);
+              o["limits"] = {{"lower", finite_or_null(joint.lower)},
+                             {"upper", finite_or_null(joint.upper)},
+                             {"velocity", limits.max_velocity[*qi]},
+                             {"acceleration", limits.max_acceleration[*qi]},
+                             {"torque", limits.max_torque[*qi]}};
+            }
+            joints.push_back(std::move(o));
+          }
+          nlohmann::json out = {{"id", info.id}, {"every", every}, {"records", s.at("t").size()},
+                                {"t", take_every(s.at("t"), every)},
+                                {"joints", std::move(joints)}};
+          for (const char* k : {"com", "base_force", "base_moment", "cop", "ball", "energy", "actuator_work"})
+            if (s.contains(k)) out[k] = take_every(s.at(k), every);
+          out["torque_events"] = full->at("torque_events");
+          out["velocity_events"] = full->at("velocity_events");
+          return Response::json(out);
+        });
+
+  r.add(Method::kGet, "/api/simulations/{id}/series.csv", "The time series as CSV (one row per internal step)",
+        [&app](Request& req) {
+          const JobInfo info = require_sim(app, req, true);
+          const auto path = app.jobs().artifact(info.id, "series.csv");
+          if (!path) throw ApiError(404, "not_found", "the series file is missing", "id");
+          Response res = Response::bytes(read_file_bytes(*path), "text/csv; charset=utf-8");
+          res.headers.emplace_back("Content-Disposition", "attachment; filename=\"simulation-" + info.id + ".csv\"");
+          return res;
+        });
+
+  r.add(Method::kGet, "/api/simulations/{id}/poses",
+        "Measured link poses per frame for playback (every N-th record) and the ball; [x, y, z, qw, qx, qy, qz]",
+        [&app, results](Request& req) {
+          const JobInfo info = require_sim(app, req, true);
+          const auto full = results->get(app.jobs(), info.id);
+          const Model& m = app.model();
+          const nlohmann::json& s = full->at("series");
+          const nlohmann::json& t = s.at("t");
+          const std::size_t every = decimation(req, t.size());
+          VecX q = m.home_configuration();
+          for (const auto& [name, v] : full->at("q_rest").items())
+            if (const auto qi = m.find_q(name)) q[*qi] = v.get<double>();
+          std::vector<std::pair<int, const nlohmann::json*>> measured;
+          for (const auto& jj : s.at("joints"))
+            if (const auto qi = m.find_q(jj.at("name").get<std::string>())) measured.emplace_back(*qi, &jj.at("q"));
+          KinematicsData data(m);
+          nlohmann::json frames = nlohmann::json::array();
+          const nlohmann::json& ball = s.contains("ball") ? s.at("ball") : nlohmann::json::array();
+          for (std::size_t k = 0; k < t.size(); k += every) {
+            for (const auto& [qi, series] : measured) q[qi] = (*series)[k].get<double>();
+            update_kinematics(m, q, data);
+            nlohmann::json poses = nlohmann::json::array();
+            for (std::size_t l = 0; l < m.links.size(); ++l) {
+              const Iso3& X = data.X_WL[l];
+              const Eigen::Quaterniond quat(X.rotation());
+              poses.push_back({X.translation().x(), X.translation().y(), X.translation().z(), quat.w(), quat.x(), quat.y(),
+                               quat.z()});
+            }
+            nlohmann::json f = {{"k", k}, {"t", t[k]}, {"poses", std::move(poses)}};
+            if (k < ball.size()) f["ball"] = ball[k];
+            frames.push_back(std::move(f));
+          }
+          nlohmann::json names = nlohmann::json::array();
+          for (const Link& l : m.links) names.push_back(l.name);
+          return Response::json({{"id", info.id},
+                                 {"frame", "world"},
+                                 {"pose_layout", {"x", "y", "z", "qw", "qx", "qy", "qz"}},
+                                 {"every", every},
+                                 {"records", t.size()},
+                                 {"links", std::move(names)},
+                                 {"frames", std::move(frames)},
+                                 {"ball_path", full->at("ball_path")},
+                                 {"landing", full->at("landing")},
+                                 {"release", full->at("release")}});
+        });
+}
+
+}  // namespace throwmap::server

@@ -1,0 +1,189 @@
+// Simulation of a plan: submit (a job when it takes longer than wait_ms), the ball's arc
+// and landing point with the error to the target, the robot's measured motion for
+// playback, and the series for the plots.
+import * as THREE from 'three';
+import { waitForJob } from './api.js';
+import { el, SpecForm } from './dom.js';
+import { describeError } from './errors.js';
+import { formatEta, formatNumber, formatPercent } from './format.js';
+import { SIM_FIELDS } from './plan_fields.js';
+import { posesFromFrame } from './poses.js';
+import { nextEvery } from './series.js';
+import { dashed, marker, tube } from './scene_paths.js';
+
+export class SimPanel {
+  constructor(root, { api, viewer, getPlan, onResult }) {
+    this.api = api;
+    this.viewer = viewer;
+    this.getPlan = getPlan;
+    this.onResult = onResult;
+    this.sim = null;
+    this.poses = null;
+    this.series = null;
+    this.job = null;
+
+    this.form = new SpecForm(SIM_FIELDS, { id: 'sim-form' });
+    this.runBtn = el('button', { type: 'button', id: 'sim-run', class: 'primary', text: 'Simulate plan', onclick: () => this.run() });
+    this.cancelBtn = el('button', { type: 'button', id: 'sim-cancel', text: 'Cancel', disabled: true, onclick: () => this.cancel() });
+    this.progress = el('progress', { id: 'sim-progress', max: 1, value: 0 });
+    this.status = el('div', { class: 'info', id: 'sim-status', 'aria-live': 'polite' });
+    this.summary = el('div', { class: 'summary', id: 'sim-summary' });
+    this.events = el('div', { class: 'report', id: 'sim-events' });
+    this.downloads = el('div', { class: 'downloads', id: 'sim-downloads' });
+    root.append(this.form.element, el('div', { class: 'row' }, this.runBtn, this.cancelBtn, this.progress),
+      this.status, this.summary, this.events, this.downloads);
+  }
+
+  async run() {
+    const plan = this.getPlan();
+    if (!plan || plan.status !== 'ok') {
+      this.status.textContent = 'plan a throw first (a plan with status ok)';
+      return;
+    }
+    let options;
+    try {
+      options = this.form.value();
+    } catch {
+      return;
+    }
+    this.runBtn.disabled = true;
+    this.cancelBtn.disabled = false;
+    this.progress.value = 0;
+    this.status.textContent = 'simulating…';
+    this.status.dataset.state = 'busy';
+    try {
+      let sim = await this.api.post('simulations', { plan: plan.id, options, wait_ms: 1500 });
+      if (!sim.result || !['done', undefined].includes(sim.state)) {
+        this.job = sim;
+        const end = await waitForJob(this.api, sim.id, {
+          onProgress: (j) => {
+            this.progress.value = j.progress ?? 0;
+            this.status.textContent = `simulating… ${formatPercent(j.progress)}, ETA ${formatEta(j.eta_s)}`;
+          },
+        });
+        if (end.state !== 'done') throw new Error(end.state === 'cancelled' ? 'cancelled' : `simulation failed: ${end.error ?? ''}`);
+        sim = await this.api.get(`simulations/${sim.id}`);
+      }
+      this.progress.value = 1;
+      await this.show(sim);
+      this.status.dataset.state = 'done';
+    } catch (e) {
+      if (!this.form.showError(e, ['plan', 'options'])) this.status.textContent = describeError(e);
+      else this.status.textContent = 'the request was refused: see the marked field';
+      this.status.dataset.state = 'error';
+    } finally {
+      this.job = null;
+      this.runBtn.disabled = false;
+      this.cancelBtn.disabled = true;
+    }
+  }
+
+  async cancel() {
+    if (!this.job) return;
+    try {
+      await this.api.post(`jobs/${this.job.id}/cancel`, {});
+    } catch (e) {
+      this.status.textContent = describeError(e);
+    }
+  }
+
+  async show(sim) {
+    this.sim = sim;
+    const r = sim.result ?? {};
+    const [poses, series] = await Promise.all([
+      this.decimated(`simulations/${sim.id}/poses`, 10),
+      this.decimated(`simulations/${sim.id}/series`, 5),
+    ]);
+    this.poses = poses;
+    this.series = series;
+    this.draw(r, poses);
+    this.showSummary(sim);
+    this.showEvents(r);
+    this.showDownloads(sim);
+    this.status.textContent = `simulation ${sim.id}: ${r.status ?? sim.state}`;
+    this.onResult?.(sim, poses, series);
+  }
+
+  // GET with ?every=N, raising N when the server says the answer would be too long.
+  async decimated(path, every) {
+    for (let tries = 0; ; ++tries) {
+      try {
+        return await this.api.get(path, { every });
+      } catch (e) {
+        const next = nextEvery(e, every);
+        if (next === null || tries >= 3) throw e;
+        every = next;
+      }
+    }
+  }
+
+  draw(r, poses) {
+    const g = new THREE.Group();
+    g.name = 'simulation';
+    const path = (r.ball_path ?? []).map((row) => (row.length === 4 ? row.slice(1) : row));
+    const arc = path.length ? path : (poses?.frames ?? []).map((f) => f.ball).filter(Boolean);
+    if (arc.length > 1) g.add(tube(arc, '#7c3aed', 0.005));
+    const landing = r.landing ?? {};
+    if (landing.p) {
+      g.add(marker(landing.p, '#7c3aed', 0.03));
+      if (landing.target) g.add(dashed(landing.p, landing.target, 0x111827));
+    }
+    this.ball = marker(arc[0] ?? [0, 0, 0], '#facc15', 0.0285);
+    this.ball.name = 'ball';
+    g.add(this.ball);
+    this.viewer.setOverlay('simulation', g);
+    if (landing.target) this.viewer.setTarget(landing.target);
+  }
+
+  showSummary(sim) {
+    const r = sim.result ?? {};
+    const land = r.landing ?? {};
+    const rel = r.release ?? {};
+    const err = land.error;
+    const rows = [
+      ['status', r.status ?? sim.state],
+      ['landed', land.landed ? `yes, at t = ${formatNumber(land.t, 3)} s` : 'no'],
+      ['landing point', land.p ? land.p.map((v) => formatNumber(v, 3)).join(', ') : '–'],
+      ['target', land.target ? land.target.map((v) => formatNumber(v, 3)).join(', ') : '–'],
+      ['landing error', err === null || err === undefined ? '–' : `${formatNumber(err, 3)} m`],
+      ['release speed', rel.speed === undefined ? '–' : `${formatNumber(rel.speed, 3)} m/s (planned ${formatNumber(Math.hypot(...(rel.planned_v ?? [NaN])), 3)})`],
+      ['release position error', rel.p_error_norm === undefined ? '–' : `${formatNumber(rel.p_error_norm * 1000, 1)} mm`],
+    ];
+    this.summary.replaceChildren(el('table', { class: 'kv' }, ...rows.map(([k, v]) => el('tr', {}, el('th', { text: k }), el('td', { text: String(v) })))));
+    const e = el('div', { class: 'landing-error', id: 'landing-error' });
+    e.textContent = err === null || err === undefined ? 'the ball did not land' : `landing error to the target: ${formatNumber(err, 3)} m`;
+    e.dataset.error = err === null || err === undefined ? '' : String(err);
+    this.summary.prepend(e);
+  }
+
+  showEvents(r) {
+    const ev = r.torque_events ?? [];
+    const vel = r.velocity_events ?? [];
+    const velNote = el('div', { class: vel.length ? 'violations' : 'no-violations',
+      text: vel.length ? `${vel.length} velocity event${vel.length === 1 ? '' : 's'}: ${[...new Set(vel.map((v) => v.joint))].join(', ')}` : 'no velocity events' });
+    if (!ev.length) {
+      this.events.replaceChildren(el('div', { class: 'no-violations', text: 'no torque events (no joint asked for more than its limit)' }), velNote);
+      return;
+    }
+    this.events.replaceChildren(el('div', { class: 'violations', text: `${ev.length} torque event${ev.length === 1 ? '' : 's'}` }), velNote,
+      el('table', { class: 'feasibility', id: 'torque-events' },
+        el('thead', {}, el('tr', {}, ...['joint', 't start [s]', 't end [s]', 'peak demand [N·m]', 'limit [N·m]'].map((h) => el('th', { text: h })))),
+        el('tbody', {}, ...ev.map((x) => el('tr', { class: 'violation' }, ...[x.joint, formatNumber(x.t_start, 3), formatNumber(x.t_end, 3),
+          formatNumber(x.peak_demand, 2), formatNumber(x.limit, 2)].map((c) => el('td', { text: String(c) })))))));
+  }
+
+  showDownloads(sim) {
+    this.downloads.replaceChildren(
+      el('span', { text: 'download: ' }),
+      el('a', { href: this.api.url(`simulations/${sim.id}/result.json`), download: `simulation-${sim.id}.json`, id: 'sim-dl-json', text: 'results (JSON)' }),
+      ' · ',
+      el('a', { href: this.api.url(`simulations/${sim.id}/series.csv`), download: `simulation-${sim.id}.csv`, id: 'sim-dl-csv', text: 'series (CSV)' }));
+  }
+
+  framePoses(i) {
+    const f = this.poses.frames[i];
+    const ball = f.ball;
+    if (ball && this.ball) this.ball.position.set(ball[0], ball[1], ball[2]);
+    return posesFromFrame(this.poses.links, f.poses);
+  }
+}

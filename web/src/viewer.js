@@ -1,0 +1,187 @@
+// The three.js scene: renderer, z-up camera with orbit controls, lights, ground, target,
+// named overlays, camera presets and screenshots. Renders on demand, not in a loop.
+import * as THREE from 'three';
+import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
+
+// Directions from the look-at point to the camera (world frame, z up, robot facing +x).
+const PRESETS = {
+  front: [1, 0, 0.05],
+  side: [0, -1, 0.05],
+  top: [-0.01, 0, 1],  // a hair off the pole: +x points up the screen
+  oblique: [1, -0.9, 0.55],  // the paper's view: front-right, from above
+  // looking along an axis onto a slab (the SRM cross-section, Fig. 2)
+  'along-x': [1, 0, 0],
+  'along-y': [0, -1, 0],
+  'along-z': [-0.01, 0, 1],
+};
+
+export class Viewer {
+  constructor(container) {
+    this.container = container;
+    this.renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+    this.renderer.setPixelRatio(Math.min(window.devicePixelRatio || 1, 2));
+    this.renderer.localClippingEnabled = true;
+    this.renderer.setClearColor(0xf3f4f6);
+    container.append(this.renderer.domElement);
+
+    this.scene = new THREE.Scene();
+    this.camera = new THREE.PerspectiveCamera(40, 1, 0.01, 100);
+    this.camera.up.set(0, 0, 1);
+    this.controls = new OrbitControls(this.camera, this.renderer.domElement);
+    this.controls.addEventListener('change', () => this.requestRender());
+
+    this.scene.add(new THREE.HemisphereLight(0xffffff, 0x667788, 2.2));
+    const sun = new THREE.DirectionalLight(0xffffff, 1.6);
+    sun.position.set(3, -2, 5);
+    this.scene.add(sun);
+
+    this.groundZ = -1.074453;
+    this.ground = new THREE.Group();
+    const plane = new THREE.Mesh(new THREE.PlaneGeometry(12, 12),
+      new THREE.MeshStandardMaterial({ color: 0xe5e7eb, roughness: 1, side: THREE.DoubleSide }));
+    const grid = new THREE.GridHelper(12, 24, 0x9ca3af, 0xc7cbd1);
+    grid.rotation.x = Math.PI / 2;
+    grid.position.z = 0.001;
+    plane.position.x = grid.position.x = 2;
+    this.ground.add(plane, grid);
+    this.scene.add(this.ground);
+
+    this.target = new THREE.Group();
+    const ring = new THREE.Mesh(new THREE.RingGeometry(0.06, 0.1, 40), new THREE.MeshBasicMaterial({ color: 0xdc2626, side: THREE.DoubleSide }));
+    const dot = new THREE.Mesh(new THREE.CircleGeometry(0.025, 24), new THREE.MeshBasicMaterial({ color: 0xdc2626, side: THREE.DoubleSide }));
+    ring.position.z = dot.position.z = 0.002;
+    this.target.add(ring, dot);
+    this.target.visible = false;
+    this.scene.add(this.target);
+    this.setGround(this.groundZ);
+
+    this.overlays = new Map();
+    this.focus = new THREE.Vector3(0.3, 0, -0.3);
+    this.animators = new Set();
+    this.pending = false;
+    this.lastInfo = { points: 0, triangles: 0, lines: 0, calls: 0, frames: 0 };
+    this.setPreset('oblique');
+
+    this.resizeObserver = new ResizeObserver(() => this.resize());
+    this.resizeObserver.observe(container);
+    this.resize();
+  }
+
+  resize() {
+    const w = Math.max(1, this.container.clientWidth);
+    const h = Math.max(1, this.container.clientHeight);
+    this.renderer.setSize(w, h, false);
+    this.camera.aspect = w / h;
+    this.camera.updateProjectionMatrix();
+    this.requestRender();
+  }
+
+  requestRender() {
+    if (this.pending) return;
+    this.pending = true;
+    requestAnimationFrame((now) => this.frame(now));
+  }
+
+  frame(now) {
+    this.pending = false;
+    let again = false;
+    for (const fn of this.animators) again = fn(now) || again;
+    this.renderer.render(this.scene, this.camera);
+    const r = this.renderer.info.render;
+    this.lastInfo = { points: r.points, triangles: r.triangles, lines: r.lines, calls: r.calls, frames: this.lastInfo.frames + 1 };
+    if (again) this.requestRender();
+  }
+
+  // fn(now) runs before each render; return true to keep rendering (playback).
+  addAnimator(fn) {
+    this.animators.add(fn);
+    this.requestRender();
+    return () => this.animators.delete(fn);
+  }
+
+  setGround(z) {
+    this.groundZ = z;
+    this.ground.position.z = z;
+    this.target.position.z = Math.max(this.target.position.z, z);
+    this.requestRender();
+  }
+
+  setTarget(p) {
+    if (!p) {
+      this.target.visible = false;
+    } else {
+      this.target.position.set(p[0], p[1], p[2]);
+      this.target.visible = true;
+    }
+    this.requestRender();
+  }
+
+  setVisible(what, visible) {
+    const o = what === 'ground' ? this.ground : what === 'target' ? this.target : this.overlays.get(what);
+    if (o) o.visible = visible;
+    this.requestRender();
+  }
+
+  // A named object in the scene, replacing (and disposing) any previous one.
+  setOverlay(name, object) {
+    const old = this.overlays.get(name);
+    if (old) {
+      this.scene.remove(old);
+      disposeTree(old);
+    }
+    if (object) {
+      this.scene.add(object);
+      this.overlays.set(name, object);
+    } else {
+      this.overlays.delete(name);
+    }
+    this.requestRender();
+  }
+
+  add(object) {
+    this.scene.add(object);
+    this.requestRender();
+  }
+
+  setFocus(point, radius) {
+    this.focus.copy(point);
+    if (radius) this.radius = radius;
+  }
+
+  // Aims the presets at a box (THREE.Box3) so all of it is in view.
+  fit(box) {
+    if (box.isEmpty()) return;
+    const size = box.getSize(new THREE.Vector3());
+    this.setFocus(box.getCenter(new THREE.Vector3()), Math.max(0.5, 0.55 * size.length()));
+  }
+
+  setPreset(name) {
+    const d = PRESETS[name];
+    if (!d) throw new Error(`no camera preset '${name}'`);
+    const dir = new THREE.Vector3(...d).normalize();
+    const dist = (this.radius ?? 1.2) * 2.6;
+    this.controls.target.copy(this.focus);
+    this.camera.position.copy(this.focus).addScaledVector(dir, dist);
+    this.camera.lookAt(this.focus);
+    this.controls.update();
+    this.requestRender();
+  }
+
+  // A PNG of the current view.
+  screenshot() {
+    this.renderer.render(this.scene, this.camera);
+    return new Promise((resolve, reject) =>
+      this.renderer.domElement.toBlob((b) => (b ? resolve(b) : reject(new Error('the canvas gave no image'))), 'image/png'));
+  }
+}
+
+export function disposeTree(object) {
+  object.traverse((o) => {
+    o.geometry?.dispose?.();
+    const m = o.material;
+    if (Array.isArray(m)) m.forEach((x) => x.dispose?.());
+    else m?.dispose?.();
+  });
+}
+
+export const PRESET_NAMES = ['front', 'side', 'top', 'oblique'];
