@@ -5,6 +5,11 @@
 #
 #   docker build -t throwmap .
 #   docker run --rm -p 8080:8080 -e THROWMAP_TOKEN=secret -v throwmap-data:/data throwmap
+#   docker run --rm --gpus all -e NVIDIA_DRIVER_CAPABILITIES=graphics,utility ... throwmap   # EGL on the GPU
+#
+# The build stage's scripts/build.sh also builds the web front end (Vite) and test.sh runs
+# its browser tests (Debian's chromium, as root with --no-sandbox); `cmake --install` puts
+# the built page in /opt/throwmap/share/throwmap/web, where the server finds it.
 
 FROM debian:12 AS build
 WORKDIR /src

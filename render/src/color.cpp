@@ -5,6 +5,7 @@
 #include <charconv>
 #include <cmath>
 
+#include "throwmap/color_map.hpp"
 #include "throwmap/error.hpp"
 
 namespace throwmap::render {
@@ -43,25 +44,8 @@ Rgba parse_color(const std::string& text, const std::string& field) {
 }
 
 Rgba viridis(double t) {
-  // Nine stops of matplotlib's viridis, linearly interpolated.
-  static constexpr std::array<std::array<double, 3>, 9> kStops{{{68, 1, 84},
-                                                                 {71, 44, 122},
-                                                                 {59, 81, 139},
-                                                                 {44, 113, 142},
-                                                                 {33, 144, 141},
-                                                                 {39, 173, 129},
-                                                                 {92, 200, 99},
-                                                                 {170, 220, 50},
-                                                                 {253, 231, 37}}};
-  if (!std::isfinite(t)) t = 0.0;
-  const double x = std::clamp(t, 0.0, 1.0) * (kStops.size() - 1);
-  const auto i = std::min(static_cast<std::size_t>(x), kStops.size() - 2);
-  const double f = x - static_cast<double>(i);
-  Rgba c;
-  std::uint8_t* out[3] = {&c.r, &c.g, &c.b};
-  for (int k = 0; k < 3; ++k)
-    *out[k] = static_cast<std::uint8_t>(std::lround(kStops[i][k] * (1 - f) + kStops[i + 1][k] * f));
-  return c;
+  const auto rgb = throwmap::viridis(t);
+  return Rgba{rgb[0], rgb[1], rgb[2], 255};
 }
 
 }  // namespace throwmap::render

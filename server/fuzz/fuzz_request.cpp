@@ -11,6 +11,7 @@
 #include <memory>
 #include <string>
 
+#include "throwmap/error.hpp"
 #include "throwmap/server/app.hpp"
 #include "throwmap/server/decode.hpp"
 #include "throwmap/server/static_files.hpp"

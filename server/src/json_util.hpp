@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "throwmap/kinematics.hpp"
 #include "throwmap/model.hpp"
 
 namespace throwmap::server {
@@ -20,6 +21,25 @@ inline nlohmann::json vec3_json(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
 
 // Infinite limits (continuous joints) as null: JSON has no infinity.
 inline nlohmann::json finite_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+// Playback frames: every link pose as [x, y, z, qw, qx, qy, qz] (world frame), compact
+// beside the {xyz, quat_wxyz} objects of /api/robot/fk.
+inline nlohmann::json pose_layout_json() { return {"x", "y", "z", "qw", "qx", "qy", "qz"}; }
+
+inline nlohmann::json link_poses_json(const KinematicsData& data) {
+  nlohmann::json poses = nlohmann::json::array();
+  for (const Iso3& X_WL : data.X_WL) {
+    const Eigen::Quaterniond q(X_WL.rotation());
+    poses.push_back({X_WL.translation().x(), X_WL.translation().y(), X_WL.translation().z(), q.w(), q.x(), q.y(), q.z()});
+  }
+  return poses;
+}
+
+inline nlohmann::json link_names_json(const Model& model) {
+  nlohmann::json names = nlohmann::json::array();
+  for (const Link& l : model.links) names.push_back(l.name);
+  return names;
+}
 
 inline std::string hex16(std::uint64_t h) {
   char buf[17];

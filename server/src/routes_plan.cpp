@@ -326,27 +326,18 @@ void add_plan_routes(App& app, Router& r) {
           nlohmann::json ee = nlohmann::json::array();
           for (std::size_t k = 0; k < p.q.size(); k += every) {
             update_kinematics(m, p.q[k], data);
-            nlohmann::json poses = nlohmann::json::array();
-            for (std::size_t l = 0; l < m.links.size(); ++l) {
-              const Iso3& X = data.X_WL[l];
-              const Eigen::Quaterniond quat(X.rotation());
-              poses.push_back({X.translation().x(), X.translation().y(), X.translation().z(), quat.w(), quat.x(), quat.y(),
-                               quat.z()});
-            }
             const Vec3 p_WE = data.X_WL[static_cast<std::size_t>(*tip)] * p.p_TP;
             ee.push_back(vec3_json(p_WE));
-            out_frames.push_back({{"k", k}, {"t", p.t[k]}, {"phase", to_string(p.phase[k])}, {"poses", std::move(poses)}});
+            out_frames.push_back({{"k", k}, {"t", p.t[k]}, {"phase", to_string(p.phase[k])}, {"poses", link_poses_json(data)}});
           }
-          nlohmann::json names = nlohmann::json::array();
-          for (const Link& l : m.links) names.push_back(l.name);
           nlohmann::json line = nlohmann::json::array();
           for (const Vec3& v : p.line_W) line.push_back(vec3_json(v));
           return Response::json({{"id", sp->id},
                                  {"frame", "world"},
-                                 {"pose_layout", {"x", "y", "z", "qw", "qx", "qy", "qz"}},
+                                 {"pose_layout", pose_layout_json()},
                                  {"every", every},
                                  {"T_r", p.request.T_r},
-                                 {"links", std::move(names)},
+                                 {"links", link_names_json(m)},
                                  {"frames", std::move(out_frames)},
                                  {"ee", std::move(ee)},
                                  {"line", std::move(line)},

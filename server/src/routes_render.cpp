@@ -3,11 +3,9 @@
 // The renderer (one thread owning the GL context) starts on the first request; when
 // no EGL display opens (or THROWMAP_RENDER=off) both routes still answer: the image
 // route with 503 and the reason.
-#include <fstream>
-#include <list>
 #include <mutex>
-#include <sstream>
 
+#include "lru_cache.hpp"
 #include "throwmap/render/render_request.hpp"
 #include "throwmap/server/app.hpp"
 #include "throwmap/srm_file.hpp"
@@ -31,22 +29,15 @@ class RenderState {
 
   // The last maps drawn: a map never changes once built.
   std::shared_ptr<const SparseReachableMap> map(JobManager& jobs, const std::string& id) {
-    {
-      std::lock_guard lock(mutex_);
-      for (const auto& [key, m] : maps_)
-        if (key == id) return m;
-    }
     const auto info = JobManager::valid_id(id) ? jobs.get(id) : std::nullopt;
     if (!info || info->kind != "srm") throw ApiError(404, "not_found", "no map '" + id + "'", "srm");
     if (info->state != JobState::kDone)
       throw ApiError(409, "conflict", std::string("the map is not built (job ") + to_string(info->state) + ")", "srm");
-    const auto path = jobs.artifact(id, "map.srm");
-    if (!path) throw ApiError(404, "not_found", "the map file of '" + id + "' is missing", "srm");
-    auto m = std::make_shared<const SparseReachableMap>(load_srm(*path));
-    std::lock_guard lock(mutex_);
-    maps_.emplace_front(id, m);
-    if (maps_.size() > 2) maps_.pop_back();
-    return m;
+    return maps_.get(id, [&] {
+      const auto path = jobs.artifact(id, "map.srm");
+      if (!path) throw ApiError(404, "not_found", "the map file of '" + id + "' is missing", "srm");
+      return std::make_shared<const SparseReachableMap>(load_srm(*path));
+    });
   }
 
  private:
@@ -54,16 +45,8 @@ class RenderState {
   std::once_flag started_;
   std::unique_ptr<render::Renderer> renderer_;
   std::unique_ptr<render::RobotGeometry> geometry_;
-  std::mutex mutex_;
-  std::list<std::pair<std::string, std::shared_ptr<const SparseReachableMap>>> maps_;
+  LruCache<SparseReachableMap> maps_{2};  // the last maps drawn: a map never changes once built
 };
-
-std::string read_whole(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 nlohmann::json status_json(const render::RenderStatus& s) {
   return {{"available", s.available}, {"reason", s.reason},     {"platform", s.platform},
@@ -111,7 +94,7 @@ void add_render_routes(App& app, Router& r) {
                                                   to_string(info->state) + ")", "simulation");
             const auto path = app.jobs().artifact(*id, "result.json");
             if (!path) throw ApiError(404, "not_found", "the result of '" + *id + "' is missing", "simulation");
-            const std::string text = read_whole(*path);
+            const std::string text = read_file_bytes(*path);
             simulation = render::simulation_track_from_json(text);
             // The simulated plan gives the trajectory and the joints the series leave out.
             if (plan_id.empty()) {

@@ -2,10 +2,12 @@
 // events and delete are the job routes too. Artifacts: result.json (core's result JSON
 // with the time series, the plan id, the options and q_rest), series.csv.
 // POST waits up to wait_ms for the end, so a short run answers in one round trip.
+#include <cmath>
 #include <list>
 #include <mutex>
 
 #include "json_util.hpp"
+#include "lru_cache.hpp"
 #include "throwmap/actuator_limits.hpp"
 #include "throwmap/error.hpp"
 #include "throwmap/kinematics.hpp"
@@ -100,31 +102,15 @@ JobInfo require_sim(App& app, const Request& req, bool done) {
   return *info;
 }
 
-// The parsed result.json of the last simulations served (they never change once done).
-class ResultCache {
- public:
-  std::shared_ptr<const nlohmann::json> get(JobManager& jobs, const std::string& id) {
-    {
-      std::lock_guard lock(mutex_);
-      for (auto it = entries_.begin(); it != entries_.end(); ++it)
-        if (it->first == id) {
-          entries_.splice(entries_.begin(), entries_, it);
-          return it->second;
-        }
-    }
+// The parsed result.json of the last simulations served.
+std::shared_ptr<const nlohmann::json> cached_result(LruCache<nlohmann::json>& cache, JobManager& jobs,
+                                                    const std::string& id) {
+  return cache.get(id, [&] {
     const auto path = jobs.artifact(id, "result.json");
     if (!path) throw ApiError(404, "not_found", "the result of '" + id + "' is missing", "id");
-    auto j = std::make_shared<const nlohmann::json>(nlohmann::json::parse(read_file_bytes(*path)));
-    std::lock_guard lock(mutex_);
-    entries_.emplace_front(id, j);
-    if (entries_.size() > 4) entries_.pop_back();
-    return j;
-  }
-
- private:
-  std::mutex mutex_;
-  std::list<std::pair<std::string, std::shared_ptr<const nlohmann::json>>> entries_;
-};
+    return std::make_shared<const nlohmann::json>(nlohmann::json::parse(read_file_bytes(*path)));
+  });
+}
 
 // every=N keeps every N-th record; max_frames=M (instead) picks the smallest such N.
 std::size_t decimation(const Request& req, std::size_t n) {
@@ -152,7 +138,7 @@ nlohmann::json take_every(const nlohmann::json& a, std::size_t every) {
 }  // namespace
 
 void add_simulation_routes(App& app, Router& r) {
-  auto results = std::make_shared<ResultCache>();
+  auto results = std::make_shared<LruCache<nlohmann::json>>(4);
 
   r.add(Method::kPost, "/api/simulations",
         "Simulate a plan in Bullet (a job; answers 201 with the result when it ends within wait_ms, else 202)",
@@ -186,13 +172,17 @@ void add_simulation_routes(App& app, Router& r) {
           params.erase("wait_ms");
           const Model* model = &app.model();
           const std::string pid = stored->id;
-          const std::string id = app.jobs().submit(kKind, params, [model, commands, options, mc, pid](JobContext& ctx) {
+          nlohmann::json phases = nlohmann::json::array();  // per command tick, for playback labels
+          for (const Phase ph : stored->plan.phase) phases.push_back(to_string(ph));
+          const std::string id = app.jobs().submit(kKind, params, [model, commands, options, mc, pid, phases](JobContext& ctx) {
             const ActuatorLimits limits = default_actuator_limits(*model);
             ctx.progress(0.0, "simulating");
             const SimulationResult res = simulate_throw(*model, limits, commands, options);
             ctx.throw_if_cancelled();
             nlohmann::json full = nlohmann::json::parse(to_json(res, true, -1));
             full["plan"] = pid;
+            full["T_r"] = commands.T_r;
+            full["command_phases"] = phases;
             nlohmann::json q_rest = nlohmann::json::object();
             for (int i = 0; i < model->nq(); ++i) q_rest[model->q_joint(i).name] = commands.q_rest[i];
             full["q_rest"] = q_rest;
@@ -262,7 +252,7 @@ void add_simulation_routes(App& app, Router& r) {
         "Time series (every N-th record): commanded vs measured q, qd, qdd, torque per joint, with the actuator limits",
         [&app, results](Request& req) {
           const JobInfo info = require_sim(app, req, true);
-          const auto full = results->get(app.jobs(), info.id);
+          const auto full = cached_result(*results, app.jobs(), info.id);
           const nlohmann::json& s = full->at("series");
           const std::size_t every = decimation(req, s.at("t").size());
           const ActuatorLimits limits = default_actuator_limits(app.model());
@@ -305,7 +295,7 @@ void add_simulation_routes(App& app, Router& r) {
         "Measured link poses per frame for playback (every N-th record) and the ball; [x, y, z, qw, qx, qy, qz]",
         [&app, results](Request& req) {
           const JobInfo info = require_sim(app, req, true);
-          const auto full = results->get(app.jobs(), info.id);
+          const auto full = cached_result(*results, app.jobs(), info.id);
           const Model& m = app.model();
           const nlohmann::json& s = full->at("series");
           const nlohmann::json& t = s.at("t");
@@ -317,30 +307,28 @@ void add_simulation_routes(App& app, Router& r) {
           for (const auto& jj : s.at("joints"))
             if (const auto qi = m.find_q(jj.at("name").get<std::string>())) measured.emplace_back(*qi, &jj.at("q"));
           KinematicsData data(m);
+          const nlohmann::json phases = full->value("command_phases", nlohmann::json::array());
+          const double T_r = full->value("T_r", 0.0);
           nlohmann::json frames = nlohmann::json::array();
           const nlohmann::json& ball = s.contains("ball") ? s.at("ball") : nlohmann::json::array();
           for (std::size_t k = 0; k < t.size(); k += every) {
             for (const auto& [qi, series] : measured) q[qi] = (*series)[k].get<double>();
             update_kinematics(m, q, data);
-            nlohmann::json poses = nlohmann::json::array();
-            for (std::size_t l = 0; l < m.links.size(); ++l) {
-              const Iso3& X = data.X_WL[l];
-              const Eigen::Quaterniond quat(X.rotation());
-              poses.push_back({X.translation().x(), X.translation().y(), X.translation().z(), quat.w(), quat.x(), quat.y(),
-                               quat.z()});
+            nlohmann::json f = {{"k", k}, {"t", t[k]}, {"poses", link_poses_json(data)}};
+            if (!phases.empty() && T_r > 0) {
+              // The command tick in force; after the last command the robot holds it.
+              const auto tick = static_cast<std::size_t>(std::floor(t[k].get<double>() / T_r + 1e-9));
+              f["phase"] = tick < phases.size() ? phases[tick] : nlohmann::json("hold");
             }
-            nlohmann::json f = {{"k", k}, {"t", t[k]}, {"poses", std::move(poses)}};
             if (k < ball.size()) f["ball"] = ball[k];
             frames.push_back(std::move(f));
           }
-          nlohmann::json names = nlohmann::json::array();
-          for (const Link& l : m.links) names.push_back(l.name);
           return Response::json({{"id", info.id},
                                  {"frame", "world"},
-                                 {"pose_layout", {"x", "y", "z", "qw", "qx", "qy", "qz"}},
+                                 {"pose_layout", pose_layout_json()},
                                  {"every", every},
                                  {"records", t.size()},
-                                 {"links", std::move(names)},
+                                 {"links", link_names_json(m)},
                                  {"frames", std::move(frames)},
                                  {"ball_path", full->at("ball_path")},
                                  {"landing", full->at("landing")},

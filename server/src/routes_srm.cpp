@@ -9,6 +9,7 @@
 
 #include "collision_entry.hpp"
 #include "json_util.hpp"
+#include "lru_cache.hpp"
 #include "throwmap/server/app.hpp"
 #include "throwmap/sparse_reachable_map.hpp"
 #include "throwmap/srm_export.hpp"
@@ -65,62 +66,24 @@ SrmRequest decode_srm_request(const nlohmann::json& body, const App& app) {
   return r;
 }
 
-// The last maps that were read, so PLY, CSV and slices do not re-read the file each time.
-class MapCache {
- public:
-  std::shared_ptr<const SparseReachableMap> get(JobManager& jobs, const std::string& id) {
-    {
-      std::lock_guard lock(mutex_);
-      for (auto it = entries_.begin(); it != entries_.end(); ++it)
-        if (it->first == id) {
-          entries_.splice(entries_.begin(), entries_, it);
-          return it->second;
-        }
-    }
+// Maps and point buffers of the last maps served, so PLY, CSV, slices and downloads do
+// not re-read the files (the buffer goes out without a copy: Response::shared).
+std::shared_ptr<const SparseReachableMap> cached_map(LruCache<SparseReachableMap>& cache, JobManager& jobs,
+                                                     const std::string& id) {
+  return cache.get(id, [&] {
     const auto path = jobs.artifact(id, "map.srm");
     if (!path) throw ApiError(404, "not_found", "the map file of '" + id + "' is missing", "id");
-    auto map = std::make_shared<const SparseReachableMap>(load_srm(*path));
-    std::lock_guard lock(mutex_);
-    entries_.emplace_front(id, map);
-    if (entries_.size() > 2) entries_.pop_back();
-    return map;
-  }
+    return std::make_shared<const SparseReachableMap>(load_srm(*path));
+  });
+}
 
- private:
-  std::mutex mutex_;
-  std::list<std::pair<std::string, std::shared_ptr<const SparseReachableMap>>> entries_;
-};
-
-// Point buffers of the last maps served: a map never changes once built, and the
-// buffer goes out without a copy (Response::shared).
-class PointsCache {
- public:
-  std::shared_ptr<const std::string> get(JobManager& jobs, const std::string& id) {
-    {
-      std::lock_guard lock(mutex_);
-      for (auto it = entries_.begin(); it != entries_.end(); ++it)
-        if (it->first == id) {
-          entries_.splice(entries_.begin(), entries_, it);
-          return it->second;
-        }
-    }
+std::shared_ptr<const std::string> cached_points(LruCache<std::string>& cache, JobManager& jobs, const std::string& id) {
+  return cache.get(id, [&] {
     const auto path = jobs.artifact(id, "points.f32");
     if (!path) throw ApiError(404, "not_found", "the points of '" + id + "' are missing", "id");
-    auto buf = std::make_shared<const std::string>(read_file_bytes(*path));
-    std::lock_guard lock(mutex_);
-    entries_.emplace_front(id, buf);
-    if (entries_.size() > 2) entries_.pop_back();
-    return buf;
-  }
-  void forget(const std::string& id) {
-    std::lock_guard lock(mutex_);
-    entries_.remove_if([&](const auto& e) { return e.first == id; });
-  }
-
- private:
-  std::mutex mutex_;
-  std::list<std::pair<std::string, std::shared_ptr<const std::string>>> entries_;
-};
+    return std::make_shared<const std::string>(read_file_bytes(*path));
+  });
+}
 
 // The job behind /api/srm/{id}: 404 unless it is an SRM job, 409 unless it is built.
 JobInfo require_map(App& app, const Request& req, bool built) {
@@ -151,8 +114,8 @@ int axis_from_query(const Request& req) {
 }  // namespace
 
 void add_srm_routes(App& app, Router& r) {
-  auto cache = std::make_shared<MapCache>();
-  auto points = std::make_shared<PointsCache>();
+  auto cache = std::make_shared<LruCache<SparseReachableMap>>(2);
+  auto points = std::make_shared<LruCache<std::string>>(2);
 
   r.add(Method::kPost, "/api/srm", "Start building a sparse reachable map (a job; returns its id at once)",
         [&app](Request& req) {
@@ -207,17 +170,18 @@ void add_srm_routes(App& app, Router& r) {
         [&app](Request& req) { return Response::json(map_json(require_map(app, req, false))); });
 
   r.add(Method::kDelete, "/api/srm/{id}", "Delete a map (409 while it builds: cancel first)",
-        [&app, points](Request& req) {
+        [&app, points, cache](Request& req) {
           require_map(app, req, false);
           app.jobs().remove(req.param("id"));
           points->forget(req.param("id"));
+          cache->forget(req.param("id"));
           return Response::bytes({}, "application/json", 204);
         });
 
   r.add(Method::kGet, "/api/srm/{id}/points", "The map's points: float32 x y z per point, base frame, little-endian",
         [&app, points](Request& req) {
           const JobInfo info = require_map(app, req, true);
-          Response res = Response::shared(points->get(app.jobs(), info.id), "application/octet-stream");
+          Response res = Response::shared(cached_points(*points, app.jobs(), info.id), "application/octet-stream");
           res.headers.emplace_back("X-Point-Count", std::to_string(res.shared_body->size() / 12));
           res.headers.emplace_back("Cache-Control", "private, max-age=31536000, immutable");  // a map never changes
           return res;
@@ -227,7 +191,7 @@ void add_srm_routes(App& app, Router& r) {
         [&app, cache](Request& req) {
           const JobInfo info = require_map(app, req, true);
           const SrmColor color = srm_color_from_string(req.query_value("color").value_or("manipulability"));
-          const auto map = cache->get(app.jobs(), info.id);
+          const auto map = cached_map(*cache, app.jobs(), info.id);
           Response res = Response::bytes(srm_ply(*map, srm_measure(app.model(), *map, color, app.config().srm_threads)),
                                          "application/octet-stream");
           res.headers.emplace_back("Content-Disposition", "attachment; filename=\"srm-" + info.id + ".ply\"");
@@ -237,7 +201,7 @@ void add_srm_routes(App& app, Router& r) {
   r.add(Method::kGet, "/api/srm/{id}/points.csv", "The map as CSV: x, y, z and the active joint values",
         [&app, cache](Request& req) {
           const JobInfo info = require_map(app, req, true);
-          const auto map = cache->get(app.jobs(), info.id);
+          const auto map = cached_map(*cache, app.jobs(), info.id);
           Response res = Response::bytes(srm_csv(*map), "text/csv; charset=utf-8");
           res.headers.emplace_back("Content-Disposition", "attachment; filename=\"srm-" + info.id + ".csv\"");
           return res;
@@ -254,7 +218,7 @@ void add_srm_routes(App& app, Router& r) {
           if (*lo > *hi) throw ApiError(422, "invalid_value", "must not exceed max", "min");
           const std::string format = req.query_value("format").value_or("json");
           if (format != "json" && format != "f32") throw ApiError(422, "invalid_value", "must be json or f32", "format");
-          const auto map = cache->get(app.jobs(), info.id);
+          const auto map = cached_map(*cache, app.jobs(), info.id);
           const auto indices = srm_slice(*map, axis, *lo, *hi);
           if (format == "f32") {
             std::string buf;

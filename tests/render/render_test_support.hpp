@@ -4,10 +4,12 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
 
+#include "throwmap/error.hpp"
 #include "throwmap/render/renderer.hpp"
 
 namespace throwmap::render::test {
@@ -44,6 +46,16 @@ inline Renderer* shared_renderer() {
   if (rendering_switched_off()) return nullptr;
   EXPECT_TRUE(r->status().available) << r->status().reason;
   return r->status().available ? r.get() : nullptr;
+}
+
+// The field of the InputError `f` throws, or "(no InputError)".
+inline std::string field_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.field();
+  }
+  return "(no InputError)";
 }
 
 }  // namespace throwmap::render::test

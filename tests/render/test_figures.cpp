@@ -21,6 +21,8 @@
 namespace throwmap::render {
 namespace {
 
+using test::field_of;
+
 using ParamMap = std::map<std::string, std::string, std::less<>>;
 
 const RobotGeometry& hubo_geometry() {
@@ -33,15 +35,6 @@ SceneSources hubo_sources() {
   s.model = &throwmap::test::hubo();
   s.geometry = &hubo_geometry();
   return s;
-}
-
-std::string field_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.field();
-  }
-  return "(no InputError)";
 }
 
 TEST(RobotGeometry, HuboShellsAndProxies) {

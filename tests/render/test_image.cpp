@@ -4,12 +4,15 @@
 #include <functional>
 #include <random>
 
+#include "render_test_support.hpp"
 #include "throwmap/error.hpp"
 #include "throwmap/render/color.hpp"
 #include "throwmap/render/image.hpp"
 
 namespace throwmap::render {
 namespace {
+
+using test::field_of;
 
 Image random_image(int w, int h, bool opaque, unsigned seed) {
   Image img;
@@ -20,15 +23,6 @@ Image random_image(int w, int h, bool opaque, unsigned seed) {
   for (std::size_t i = 0; i < img.rgba.size(); ++i)
     img.rgba[i] = (opaque && i % 4 == 3) ? 255 : static_cast<std::uint8_t>(rng() & 0xff);
   return img;
-}
-
-std::string field_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.field();
-  }
-  return "(no InputError)";
 }
 
 TEST(Png, RoundTripRgbKeepsEveryPixel) {

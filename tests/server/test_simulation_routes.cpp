@@ -79,6 +79,8 @@ TEST_F(SimulationRoutes, SimulatesAPlanAndServesItsSeriesAndPoses) {
     EXPECT_NEAR(f0["ball"][static_cast<std::size_t>(a)].get<double>(), f0["poses"][grasp][static_cast<std::size_t>(a)].get<double>(),
                 1e-6);
   EXPECT_TRUE(poses["landing"]["landed"].get<bool>());
+  EXPECT_EQ(f0["phase"], "setup");
+  EXPECT_EQ(poses["frames"].back()["phase"], "hold");  // the ball lands after the last command
 
   const auto csv = call(Method::kGet, "/api/simulations/" + id + "/series.csv");
   ASSERT_EQ(csv.status, 200);
