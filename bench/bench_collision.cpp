@@ -26,26 +26,18 @@ const Model& hubo() {
   return model;
 }
 
-const AllowedCollisionMatrix& acm() {
-  static const AllowedCollisionMatrix m = [] {
-    // THROWMAP_BENCH_ACM=file overrides the shipped acm.json (sampled here when neither exists).
-    if (const char* path = std::getenv("THROWMAP_BENCH_ACM")) {
-      try {
-        return load_acm(hubo(), path, hubo().hash());
-      } catch (const InputError& e) {
-        std::fprintf(stderr, "bench_collision: %s; sampling instead\n", e.what());
-      }
-    }
-    std::string why;
-    if (auto shipped = try_load_default_acm(hubo(), why)) return *shipped;
-    return sample_acm(hubo(), {}, 20000, 1, 0);
-  }();
-  return m;
+// The shipped ACM of each mode: the shells touch where the proxies do not (and the
+// other way round), so each mode has its own sampled matrix.
+const AllowedCollisionMatrix& acm(CollisionMode mode = CollisionMode::kProxy) {
+  static const AllowedCollisionMatrix proxy = load_default_acm(hubo(), CollisionMode::kProxy);
+  static const AllowedCollisionMatrix mesh = load_default_acm(hubo(), CollisionMode::kMesh);
+  return mode == CollisionMode::kProxy ? proxy : mesh;
 }
 
 const CollisionWorld& world(CollisionMode mode) {
   static const CollisionWorld proxy(hubo(), CollisionOptions{}, acm());
-  static const CollisionWorld mesh(hubo(), CollisionOptions{CollisionMode::kMesh, 0.0, 0.001, MeshProxyFit::kConvexHull}, acm());
+  static const CollisionWorld mesh(hubo(), CollisionOptions{CollisionMode::kMesh, 0.0, 0.001, MeshProxyFit::kConvexHull},
+                                   acm(CollisionMode::kMesh));
   return mode == CollisionMode::kProxy ? proxy : mesh;
 }
 

@@ -1,20 +1,21 @@
 // Throw plans: create (synchronous: a plan takes milliseconds), list, fetch, delete, the
 // commanded trajectory, link poses per frame for playback, and the feasibility report.
 // A plan runs on an SRM: a built map job named by "srm", or the server's default
-// right-arm map (Torso -> rightHandGrasp, the CLI's map), built on first use and kept in
-// <data_dir>/srm-cache so a restart finds it.
+// right-arm map (Torso -> rightHandGrasp, the CLI's map): an ordinary SRM job, marked
+// "default" in its parameters, started by the first plan that needs it and reused (also
+// after a restart) while it exists. The plan records the map's id either way.
 #include <atomic>
 #include <list>
 #include <mutex>
 
 #include "collision_entry.hpp"
 #include "json_util.hpp"
+#include "srm_jobs.hpp"
 #include "throwmap/actuator_limits.hpp"
 #include "throwmap/chain.hpp"
 #include "throwmap/error.hpp"
 #include "throwmap/kinematics.hpp"
 #include "throwmap/server/app.hpp"
-#include "throwmap/srm_cache.hpp"
 #include "throwmap/srm_file.hpp"
 #include "throwmap/srm_index.hpp"
 #include "throwmap/throw_plan_json.hpp"
@@ -61,8 +62,9 @@ class Planning {
     max_in_flight_ = app.config().max_concurrent_plans > 0 ? app.config().max_concurrent_plans : 2 * (hw > 0 ? hw : 1);
   }
 
+  // The planning context of a built map (its id, never "default": see default_map()).
   std::shared_ptr<PlanningContext> context(const std::string& srm) {
-    if (srm != kDefaultSrm) {  // a deleted map must not live on in the cache
+    {  // a deleted map must not live on in the cache
       const auto info = app_.jobs().get(srm);
       if (!info || info->kind != "srm") throw ApiError(404, "not_found", "no map '" + srm + "'", "srm");
     }
@@ -72,7 +74,7 @@ class Planning {
         contexts_.splice(contexts_.begin(), contexts_, it);
         return contexts_.front();
       }
-    auto ctx = srm == kDefaultSrm ? default_context() : job_context(srm);
+    auto ctx = job_context(srm);
     ctx->index = std::make_unique<SrmIndex>(*ctx->map, SrmIndexKind::kVoxelHash);
     ctx->limits = default_actuator_limits(app_.model());
     contexts_.push_front(ctx);
@@ -100,30 +102,46 @@ class Planning {
   };
 
  private:
-  std::shared_ptr<PlanningContext> default_context() {
+ public:
+  // The id of the built default map: the newest done job marked default with today's
+  // sample count, else a new build (the request waits for it; concurrent first plans share it).
+  std::string default_map() {
+    std::lock_guard lock(default_mutex_);
     const Model& m = app_.model();
-    auto ctx = std::make_shared<PlanningContext>();
-    ctx->srm = kDefaultSrm;
-    auto& entry = app_.collision("proxy");
-    ctx->world = entry.world.get();
-    if (!m.find_link("Torso") || !m.find_link("rightHandGrasp"))
-      throw ApiError(422, "invalid_value",
-                     "this model has no Torso -> rightHandGrasp chain for the default map; build an SRM and pass its id",
+    const auto samples = static_cast<long long>(app_.config().default_srm_samples);
+    std::optional<std::string> pending;
+    for (const JobInfo& j : app_.jobs().list("srm")) {
+      if (!j.params.value("default", false) || j.params.value("samples", 0LL) != samples) continue;
+      if (j.state == JobState::kDone) return j.id;
+      if (!is_terminal(j.state) && !pending) pending = j.id;
+    }
+    if (!pending) {
+      if (!m.find_link("Torso") || !m.find_link("rightHandGrasp"))
+        throw ApiError(422, "invalid_value",
+                       "this model has no Torso -> rightHandGrasp chain for the default map; build an SRM and pass its id",
+                       "srm");
+      const Chain chain = make_chain(m, "Torso", "rightHandGrasp");
+      SrmRequest r;
+      r.chain_base = "Torso";
+      r.chain_tip = "rightHandGrasp";
+      for (int j : chain.joints) r.active_joints.push_back(m.joints[static_cast<std::size_t>(j)].name);
+      r.samples = static_cast<std::uint64_t>(samples);
+      r.seed = 1;
+      pending = submit_srm_job(app_, r, "proxy",
+                               {{"chain_base", r.chain_base}, {"chain_tip", r.chain_tip}, {"active_joints", r.active_joints},
+                                {"samples", samples}, {"seed", 1}, {"default", true}});
+    }
+    const auto info = app_.jobs().wait_for_end(*pending, std::chrono::minutes(2));
+    if (!info || info->state != JobState::kDone)
+      throw ApiError(503, "unavailable",
+                     "the default map (job " + *pending + ") is " +
+                         (info ? std::string(to_string(info->state)) + (info->error.empty() ? "" : ": " + info->error)
+                               : std::string("gone")),
                      "srm");
-    const Chain chain = make_chain(m, "Torso", "rightHandGrasp");
-    SrmRequest r;
-    r.chain_base = "Torso";
-    r.chain_tip = "rightHandGrasp";
-    for (int j : chain.joints) r.active_joints.push_back(m.joints[static_cast<std::size_t>(j)].name);
-    r.samples = app_.config().default_srm_samples;
-    r.seed = 1;
-    SrmBuildOptions options;
-    options.threads = app_.config().srm_threads;
-    ctx->map = std::make_shared<const SparseReachableMap>(
-        build_srm_cached(*ctx->world, r, SrmCache(app_.config().data_dir / "srm-cache"), options));
-    return ctx;
+    return *pending;
   }
 
+ private:
   std::shared_ptr<PlanningContext> job_context(const std::string& id) {
     const auto info = app_.jobs().get(id);
     if (!info || info->kind != "srm") throw ApiError(404, "not_found", "no map '" + id + "'", "srm");
@@ -141,6 +159,7 @@ class Planning {
 
   App& app_;
   std::mutex mutex_;
+  std::mutex default_mutex_;
   std::list<std::shared_ptr<PlanningContext>> contexts_;
   std::atomic<int> in_flight_{0};
   int max_in_flight_ = 1;
@@ -238,10 +257,11 @@ void add_plan_routes(App& app, Router& r) {
               throw ApiError(422, "invalid_value", e.rule(), "request." + e.field());
             }
           }
-          const std::string srm = get_string(body, "srm", std::string(kDefaultSrm));
+          std::string srm = get_string(body, "srm", std::string(kDefaultSrm));
           if (srm != kDefaultSrm && !JobManager::valid_id(srm))
             throw ApiError(404, "not_found", "no map '" + srm + "'", "srm");
           Planning::Slot slot(*planning);
+          if (srm == kDefaultSrm) srm = planning->default_map();
           const auto ctx = planning->context(srm);
           auto planner = ctx->acquire();
           ThrowPlan plan;

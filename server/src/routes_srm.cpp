@@ -10,6 +10,7 @@
 #include "collision_entry.hpp"
 #include "json_util.hpp"
 #include "lru_cache.hpp"
+#include "srm_jobs.hpp"
 #include "throwmap/server/app.hpp"
 #include "throwmap/sparse_reachable_map.hpp"
 #include "throwmap/srm_export.hpp"
@@ -113,6 +114,45 @@ int axis_from_query(const Request& req) {
 
 }  // namespace
 
+std::string submit_srm_job(App& app, const SrmRequest& request, const std::string& mode, nlohmann::json params_in) {
+  auto& entry = app.collision(mode);
+  const SrmHeader header = make_srm_header(*entry.world, request);  // InputError -> 422 before queuing
+  nlohmann::json params = std::move(params_in);
+  params["mode"] = entry.mode;
+  const CollisionWorld* world = entry.world.get();
+  const Model* model = &app.model();
+  const int threads = app.config().srm_threads;
+  const std::string id = app.jobs().submit(kKind, params, [world, model, header, threads](JobContext& ctx) {
+    ctx.progress(0.0, "sampling");
+    const std::stop_token stop = ctx.stop_token();
+    SrmBuildOptions options;
+    options.threads = threads;
+    options.progress = [&ctx](std::uint64_t done, std::uint64_t total) {
+      ctx.progress(0.95 * static_cast<double>(done) / static_cast<double>(total ? total : 1), "sampling");
+    };
+    SrmStats stats;
+    const SparseReachableMap map = build_srm(
+        *model, header, [world, stop] { return std::make_unique<CancellableChecker>(*world, stop); }, options,
+        &stats);
+    ctx.throw_if_cancelled();
+    ctx.progress(0.95, "writing");
+    ctx.write_artifact("map.srm", serialize_srm(map));
+    ctx.write_artifact("points.f32", std::string_view(reinterpret_cast<const char*>(map.p_BE.data()),
+                                                      map.p_BE.size() * sizeof(float)));
+    const std::string summary = srm_summary_json(map);
+    ctx.write_artifact("summary.json", summary);
+    return nlohmann::json{{"points", map.size()},
+                          {"tried", stats.tried},
+                          {"kept", stats.kept},
+                          {"rejected_collision", stats.rejected_collision},
+                          {"seconds", stats.seconds},
+                          {"threads", stats.threads},
+                          {"request_key", hex16(map.header.request_key())},
+                          {"summary", nlohmann::json::parse(summary)}};
+  });
+  return id;
+}
+
 void add_srm_routes(App& app, Router& r) {
   auto cache = std::make_shared<LruCache<SparseReachableMap>>(2);
   auto points = std::make_shared<LruCache<std::string>>(2);
@@ -121,41 +161,7 @@ void add_srm_routes(App& app, Router& r) {
         [&app](Request& req) {
           const auto body = parse_json_body(req, app.config().decode);
           const SrmRequest request = decode_srm_request(body, app);
-          auto& entry = app.collision(get_string(body, "mode", std::string("proxy")));
-          const SrmHeader header = make_srm_header(*entry.world, request);  // InputError -> 422 before queuing
-          nlohmann::json params = body;
-          params["mode"] = entry.mode;
-          const CollisionWorld* world = entry.world.get();
-          const Model* model = &app.model();
-          const int threads = app.config().srm_threads;
-          const std::string id = app.jobs().submit(kKind, params, [world, model, header, threads](JobContext& ctx) {
-            ctx.progress(0.0, "sampling");
-            const std::stop_token stop = ctx.stop_token();
-            SrmBuildOptions options;
-            options.threads = threads;
-            options.progress = [&ctx](std::uint64_t done, std::uint64_t total) {
-              ctx.progress(0.95 * static_cast<double>(done) / static_cast<double>(total ? total : 1), "sampling");
-            };
-            SrmStats stats;
-            const SparseReachableMap map = build_srm(
-                *model, header, [world, stop] { return std::make_unique<CancellableChecker>(*world, stop); }, options,
-                &stats);
-            ctx.throw_if_cancelled();
-            ctx.progress(0.95, "writing");
-            ctx.write_artifact("map.srm", serialize_srm(map));
-            ctx.write_artifact("points.f32", std::string_view(reinterpret_cast<const char*>(map.p_BE.data()),
-                                                              map.p_BE.size() * sizeof(float)));
-            const std::string summary = srm_summary_json(map);
-            ctx.write_artifact("summary.json", summary);
-            return nlohmann::json{{"points", map.size()},
-                                  {"tried", stats.tried},
-                                  {"kept", stats.kept},
-                                  {"rejected_collision", stats.rejected_collision},
-                                  {"seconds", stats.seconds},
-                                  {"threads", stats.threads},
-                                  {"request_key", hex16(map.header.request_key())},
-                                  {"summary", nlohmann::json::parse(summary)}};
-          });
+          const std::string id = submit_srm_job(app, request, get_string(body, "mode", std::string("proxy")), body);
           return Response::json(map_json(*app.jobs().get(id)), 202);
         });
 

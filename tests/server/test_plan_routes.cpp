@@ -41,7 +41,11 @@ TEST_F(PlanRoutes, PresetPlanTrajectoryPosesAndReport) {
   const auto plan = plan_preset();
   ASSERT_EQ(plan["status"], "ok") << plan.dump();
   const std::string id = plan["id"];
-  EXPECT_EQ(plan["srm"], "default");
+  // The default map is an ordinary SRM resource, marked default.
+  const auto map = body_json(call(Method::kGet, "/api/srm/" + plan["srm"].get<std::string>()));
+  EXPECT_EQ(map["state"], "done");
+  EXPECT_TRUE(map["params"]["default"].get<bool>());
+  EXPECT_EQ(map["result"]["points"], plan["srm_samples"]);
   EXPECT_LT(plan["landing_miss_m"].get<double>(), 0.01);  // retargeted: lands on the target
   EXPECT_EQ(plan["links"]["poses"], "/api/plans/" + id + "/poses");
 
@@ -117,6 +121,9 @@ TEST_F(PlanRoutes, PlansSurviveARestart) {
   expected.erase("links");
   EXPECT_EQ(back, expected);
   EXPECT_EQ(body_json(call(Method::kGet, "/api/plans/" + id + "/trajectory"))["q"].size(), plan["trajectory"].size());
+  // The default map came back too: the next plan uses it rather than building another.
+  EXPECT_EQ(plan_preset()["srm"], plan["srm"]);
+  EXPECT_EQ(body_json(call(Method::kGet, "/api/srm"))["maps"].size(), 1u);
 }
 
 TEST_F(PlanRoutes, PlansOnABuiltMap) {
