@@ -99,6 +99,10 @@ async function start() {
         viewer.fit(box);
         viewer.setPreset('oblique');
       }
+      if (p.srm && srm.map?.id !== p.srm) {
+        // Draw the plan over the map it was placed in (the server's default map too).
+        srm.refreshList().then(() => srm.load(p.srm)).catch(() => {});
+      }
       if (poses?.frames?.length) {
         playback.addSource('plan', 'plan (commanded)', poses.frames.map((f) => f.t), poses.frames.map((f) => f.phase),
           (i) => robot.applyPoses(plan.framePoses(i)));

@@ -25,7 +25,9 @@ export function arrow(from, dir, length, color) {
   return new THREE.ArrowHelper(d.normalize(), new THREE.Vector3(...from), length, color, 0.05, 0.025);
 }
 
-// points[i] with phases[i]: one tube per run of a phase, in the phase's colour.
+// points[i] with phases[i]: one tube per run of a phase, in the phase's colour. Drawn
+// over everything (no depth test, after the opaque pass): the path runs inside the SRM
+// cloud, which would otherwise hide it.
 export function phasePath(points, phases) {
   const g = new THREE.Group();
   g.name = 'phase-path';
@@ -33,6 +35,9 @@ export function phasePath(points, phases) {
     const color = PHASE_COLORS[run.phase] ?? '#6b7280';
     const t = tube(points.slice(run.from, run.to + 1), color, run.phase === 'velocity' ? 0.007 : 0.004);
     t.userData.phase = run.phase;
+    t.material.depthTest = false;
+    t.material.transparent = true;
+    t.renderOrder = 10;
     g.add(t);
   }
   return g;
