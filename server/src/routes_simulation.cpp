@@ -135,6 +135,17 @@ nlohmann::json take_every(const nlohmann::json& a, std::size_t every) {
   return out;
 }
 
+// A finished simulation's artifact as an attachment named simulation-<id><ext>.
+Response download(App& app, const Request& req, const std::string& artifact, const std::string& type,
+                  const std::string& ext) {
+  const JobInfo info = require_sim(app, req, true);
+  const auto path = app.jobs().artifact(info.id, artifact);
+  if (!path) throw ApiError(404, "not_found", "the file " + artifact + " is missing", "id");
+  Response res = Response::bytes(read_file_bytes(*path), type);
+  res.headers.emplace_back("Content-Disposition", "attachment; filename=\"simulation-" + info.id + ext + "\"");
+  return res;
+}
+
 }  // namespace
 
 void add_simulation_routes(App& app, Router& r) {
@@ -239,14 +250,7 @@ void add_simulation_routes(App& app, Router& r) {
         });
 
   r.add(Method::kGet, "/api/simulations/{id}/result.json", "The whole result (summary and time series) as a download",
-        [&app](Request& req) {
-          const JobInfo info = require_sim(app, req, true);
-          const auto path = app.jobs().artifact(info.id, "result.json");
-          if (!path) throw ApiError(404, "not_found", "the result file is missing", "id");
-          Response res = Response::bytes(read_file_bytes(*path), "application/json");
-          res.headers.emplace_back("Content-Disposition", "attachment; filename=\"simulation-" + info.id + ".json\"");
-          return res;
-        });
+        [&app](Request& req) { return download(app, req, "result.json", "application/json", ".json"); });
 
   r.add(Method::kGet, "/api/simulations/{id}/series",
         "Time series (every N-th record): commanded vs measured q, qd, qdd, torque per joint, with the actuator limits",
@@ -282,14 +286,7 @@ void add_simulation_routes(App& app, Router& r) {
         });
 
   r.add(Method::kGet, "/api/simulations/{id}/series.csv", "The time series as CSV (one row per internal step)",
-        [&app](Request& req) {
-          const JobInfo info = require_sim(app, req, true);
-          const auto path = app.jobs().artifact(info.id, "series.csv");
-          if (!path) throw ApiError(404, "not_found", "the series file is missing", "id");
-          Response res = Response::bytes(read_file_bytes(*path), "text/csv; charset=utf-8");
-          res.headers.emplace_back("Content-Disposition", "attachment; filename=\"simulation-" + info.id + ".csv\"");
-          return res;
-        });
+        [&app](Request& req) { return download(app, req, "series.csv", "text/csv; charset=utf-8", ".csv"); });
 
   r.add(Method::kGet, "/api/simulations/{id}/poses",
         "Measured link poses per frame for playback (every N-th record) and the ball; [x, y, z, qw, qx, qy, qz]",
