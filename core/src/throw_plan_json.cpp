@@ -143,6 +143,10 @@ ThrowRequest throw_request_from_json(const json& j, const Model& model, ThrowReq
       throw InputError(k, "unknown request field");
     }
   }
+  if (r.T_r < limits.min_T_r) throw InputError("T_r", "must be at least " + std::to_string(limits.min_T_r) + " s");
+  if (r.t_e / r.T_r > limits.max_line_points - 1)
+    throw InputError("t_e", "gives " + std::to_string(std::lround(r.t_e / r.T_r) + 1) + " line points at T_r; at most " +
+                                std::to_string(limits.max_line_points));
   return r;
 }
 

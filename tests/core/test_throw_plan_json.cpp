@@ -121,6 +121,8 @@ TEST(ThrowPlanJson, BadRequestFieldsAreNamed) {
   expect_field(R"({"seed": -1})", "seed");
   expect_field(R"({"retarget": 1})", "retarget");
   expect_field(R"([1, 2])", "request");
+  expect_field(R"({"T_r": 0.00001})", "T_r");
+  expect_field(R"({"T_r": 0.0001, "t_e": 1.0})", "t_e");  // 10,001 line points
 }
 
 TEST(ThrowPlanJson, CommandTrajectoryIsTheChainColumns) {

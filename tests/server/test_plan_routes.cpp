@@ -161,6 +161,8 @@ TEST_F(PlanRoutes, ErrorsNameTheField) {
   };
   EXPECT_EQ(field(R"({"preset": "paper", "request": {"t_e": 0.105}})", 422), "request.t_e");
   EXPECT_EQ(field(R"({"request": {"T_r": -1}})", 422), "request.T_r");
+  EXPECT_EQ(field(R"({"request": {"T_r": 0.00001}})", 422), "request.T_r");
+  EXPECT_EQ(field(R"({"request": {"t_e": 100}})", 422), "request.t_e");
   EXPECT_EQ(field(R"({"request": {"target": [1, "a", 0]}})", 422), "request.target");
   EXPECT_EQ(field(R"({"request": {"ik": {"gain": "x"}}})", 422), "request.ik.gain");
   EXPECT_EQ(field(R"({"request": {"max_candidates": 6000}})", 422), "request.max_candidates");

@@ -18,6 +18,10 @@ struct ThrowRequestLimits {
   int max_candidates = 20000;
   int max_solutions = 64;
   int max_ik_iterations = 10000;
+  // The line has t_e / T_r + 1 points, each an IK solve; the commands at T_r fill the
+  // trajectory: both bound the work one request can ask for.
+  int max_line_points = 1000;
+  double min_T_r = 1e-4;  // [s]
 };
 
 // Fields (all optional, `base` supplies the rest): target, release_point (null: the SRM
@@ -26,7 +30,8 @@ struct ThrowRequestLimits {
 // solutions, seed, style, entry, release_index, retarget, ball_mass, velocity_scale,
 // acceleration_scale, q_initial {joint: rad} (over the model's home pose).
 // InputError naming the field ("ik.gain", "q_initial.RSP") for unknown fields, wrong
-// types, non-finite numbers and values over `limits`; the planner checks the rest.
+// types, non-finite numbers and values over `limits` (T_r below min_T_r, more than
+// max_line_points line points); the planner checks the rest.
 ThrowRequest throw_request_from_json(const nlohmann::json& j, const Model& model, ThrowRequest base = {},
                                      const ThrowRequestLimits& limits = {});
 nlohmann::json to_json(const ThrowRequest& request, const Model& model);
