@@ -4,7 +4,9 @@
 #include <filesystem>
 #include <string>
 
+#include "throwmap/collision_world.hpp"
 #include "throwmap/model_loader.hpp"
+#include "throwmap/sparse_reachable_map.hpp"
 
 namespace throwmap::test {
 
@@ -17,6 +19,20 @@ inline std::filesystem::path hubo_facts() { return assets_dir() / "hubo_khr4" / 
 inline const Model& hubo() {
   static const Model model = load_model(hubo_urdf());
   return model;
+}
+
+// The Hubo right-arm map the planner works on (Torso -> rightHandGrasp, the seven arm
+// joints, seed 1), sampled on two threads (the map does not depend on the count).
+inline SparseReachableMap hubo_right_arm_srm(const CollisionWorld& world, std::uint64_t samples) {
+  SrmRequest r;
+  r.chain_base = "Torso";
+  r.chain_tip = "rightHandGrasp";
+  r.active_joints = {"RSP", "RSR", "RSY", "REP", "RWY", "RWR", "RWP"};
+  r.samples = samples;
+  r.seed = 1;
+  SrmBuildOptions o;
+  o.threads = 2;
+  return build_srm(world, r, o);
 }
 
 }  // namespace throwmap::test

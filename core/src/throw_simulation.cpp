@@ -244,9 +244,8 @@ struct Gains {
   VecX kp, kd;
 };
 
-Gains make_gains(const Model& model, const Commands& c, const SimulationOptions& o) {
+void check_gains(const Model& model, const SimulationOptions& o) {
   const int nq = model.nq();
-  Gains g;
   const bool given_kp = o.kp.size() != 0, given_kd = o.kd.size() != 0;
   if ((given_kp && o.kp.size() != nq) || (given_kd && o.kd.size() != nq))
     throw InputError("kp/kd", "must have " + std::to_string(nq) + " entries (the model's q) or none");
@@ -258,6 +257,13 @@ Gains make_gains(const Model& model, const Commands& c, const SimulationOptions&
     if (!(o.damping_ratio >= 0.0) || !std::isfinite(o.damping_ratio))
       throw InputError("damping_ratio", "must be >= 0");
   }
+}
+
+Gains make_gains(const Model& model, const Commands& c, const SimulationOptions& o) {
+  check_gains(model, o);
+  const int nq = model.nq();
+  const bool given_kp = o.kp.size() != 0, given_kd = o.kd.size() != 0;
+  Gains g;
   // The inertia each joint moves when all the others are free, 1 / (M^-1)_jj (the
   // smallest it can see), minimised over up to kGainPoses commands spread over the
   // trajectory. Scaling kp and kd with it keeps every coupled closed-loop mode near the
@@ -437,6 +443,15 @@ std::string joint_list(const Model& model, const VecX& v) {
 }
 
 }  // namespace
+
+void check_simulation_input(const Model& model, const ActuatorLimits& limits, const CommandTrajectory& trajectory,
+                            const SimulationOptions& options) {
+  check_ball(options);
+  resolve(model, trajectory, options);
+  check_gains(model, options);
+  if (!options.ideal && limits.size() != model.nq())
+    throw InputError("limits", "actuator limits are for a model with a different q size");
+}
 
 SimulationResult simulate_throw(const Model& model, const ActuatorLimits& limits, const CommandTrajectory& trajectory,
                                 const SimulationOptions& options) {

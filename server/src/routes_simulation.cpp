@@ -167,17 +167,10 @@ void add_simulation_routes(App& app, Router& r) {
           const MonteCarloRequest mc = decode_monte_carlo(body, app.config().max_monte_carlo_runs);
           const int wait_ms = static_cast<int>(get_integer(body, "wait_ms", 0, app.config().max_wait_ms, 0));
           const CommandTrajectory commands = command_trajectory(stored->plan);
-          {
-            // One step now, so impossible combinations (T_r not a multiple of dt, ...) are a
-            // 422 here rather than a failed job.
-            SimulationOptions probe = options;
-            probe.time_cap = options.dt;
-            probe.record_every = 0;
-            try {
-              simulate_throw(app.model(), default_actuator_limits(app.model()), commands, probe);
-            } catch (const InputError& e) {
-              throw ApiError(422, "invalid_value", e.rule(), "options." + e.field());
-            }
+          try {  // impossible combinations (T_r not a multiple of dt, ...) are a 422, not a failed job
+            check_simulation_input(app.model(), default_actuator_limits(app.model()), commands, options);
+          } catch (const InputError& e) {
+            throw ApiError(422, "invalid_value", e.rule(), "options." + e.field());
           }
           nlohmann::json params = body;
           params.erase("wait_ms");

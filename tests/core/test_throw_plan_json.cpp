@@ -22,12 +22,7 @@ struct Planned {
   ThrowPlan plan;
   Planned() {
     world = std::make_unique<CollisionWorld>(model, CollisionOptions{}, load_default_acm(model));
-    SrmRequest r;
-    r.chain_base = "Torso";
-    r.chain_tip = "rightHandGrasp";
-    r.samples = 30000;
-    r.seed = 1;
-    map = build_srm(*world, r, SrmBuildOptions{});
+    map = test::hubo_right_arm_srm(*world, 30000);
     index = std::make_unique<SrmIndex>(map, SrmIndexKind::kVoxelHash);
     ThrowPlanner planner(*world, map, *index, default_actuator_limits(model));
     ThrowRequest req = paper_preset_request();

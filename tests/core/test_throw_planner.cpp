@@ -20,15 +20,7 @@ struct HuboPlanning {
   SparseReachableMap map;
   std::unique_ptr<SrmIndex> index;
   HuboPlanning() {
-    SrmRequest r;
-    r.chain_base = "Torso";
-    r.chain_tip = "rightHandGrasp";
-    r.active_joints = {"RSP", "RSR", "RSY", "REP", "RWY", "RWR", "RWP"};
-    r.samples = 60000;
-    r.seed = 1;
-    SrmBuildOptions o;
-    o.threads = 2;
-    map = build_srm(world, r, o);
+    map = test::hubo_right_arm_srm(world, 60000);
     index = std::make_unique<SrmIndex>(map, SrmIndexKind::kVoxelHash);
   }
 };

@@ -324,15 +324,7 @@ PresetPlan plan_preset(int release_index, bool retarget) {
   const Model& model = test::hubo();
   try {
     CollisionWorld world{model, CollisionOptions{}, load_default_acm(model)};
-    SrmRequest r;
-    r.chain_base = "Torso";
-    r.chain_tip = "rightHandGrasp";
-    r.active_joints = {"RSP", "RSR", "RSY", "REP", "RWY", "RWR", "RWP"};
-    r.samples = 60000;
-    r.seed = 1;
-    SrmBuildOptions bo;
-    bo.threads = 2;
-    const SparseReachableMap map = build_srm(world, r, bo);
+    const SparseReachableMap map = test::hubo_right_arm_srm(world, 60000);
     const SrmIndex index(map, SrmIndexKind::kVoxelHash);
     ThrowPlanner planner(world, map, index, default_actuator_limits(model));
     ThrowRequest req = paper_preset_request();
@@ -363,6 +355,40 @@ PresetPlan plan_preset(int release_index, bool retarget) {
 
 // Issue #5: with the Hubo limits, the preset's torque events are where the planner
 // predicted them (its step entry at the line start).
+TEST(ThrowSimulation, InputCheckWithoutRunningMatchesTheRun) {
+  const Model& m = test::hubo();
+  const ActuatorLimits limits = default_actuator_limits(m);
+  const CommandTrajectory tr = rsp_swing(m, 0.3, -1.2, 0.3);
+  EXPECT_NO_THROW(check_simulation_input(m, limits, tr, SimulationOptions{}));
+  const auto field = [&](const CommandTrajectory& t, const SimulationOptions& o) {
+    std::string check, run;
+    try {
+      check_simulation_input(m, limits, t, o);
+    } catch (const InputError& e) {
+      check = e.field();
+    }
+    try {
+      simulate_throw(m, limits, t, o);
+    } catch (const InputError& e) {
+      run = e.field();
+    }
+    EXPECT_EQ(check, run);
+    return check;
+  };
+  SimulationOptions o;
+  o.dt = 0.003;  // T_r = 0.01 is not a multiple
+  EXPECT_EQ(field(tr, o), "dt");
+  o = SimulationOptions{};
+  o.ball_radius = 0;
+  EXPECT_EQ(field(tr, o), "ball_radius");
+  o = SimulationOptions{};
+  o.kp = VecX::Ones(3);
+  EXPECT_EQ(field(tr, o), "kp/kd");
+  CommandTrajectory bad = tr;
+  bad.grasp_link = "nowhere";
+  EXPECT_EQ(field(bad, SimulationOptions{}), "grasp_link");
+}
+
 TEST(ThrowSimulation, PresetTorqueEventsWhereThePlannerPredictedThem) {
   const PresetPlan p = plan_preset(-1, false);
   ASSERT_TRUE(p.ok) << "planner failed: " << p.why;

@@ -181,6 +181,9 @@ struct SimulationResult {
 // commands are not InputErrors: the run stops with kNonFiniteState.
 SimulationResult simulate_throw(const Model& model, const ActuatorLimits& limits, const CommandTrajectory& trajectory,
                                 const SimulationOptions& options);
+// The same InputErrors without running: what a caller checks before queuing a run.
+void check_simulation_input(const Model& model, const ActuatorLimits& limits, const CommandTrajectory& trajectory,
+                            const SimulationOptions& options);
 
 // The ball alone from (p_W0, v_W0) at t = 0 in the same Bullet world and integrator as a
 // released ball (gravity, drag, ground): status kLanded / kTimeCap, landing fields and
