@@ -8,13 +8,24 @@
 
 namespace throwmap {
 
+VecX ActuatorLimits::armature() const {
+  VecX a = VecX::Zero(max_velocity.size());
+  for (Eigen::Index i = 0; i < a.size(); ++i)
+    if (i < rotor_inertia.size() && i < reduction.size()) a[i] = rotor_inertia[i] * reduction[i] * reduction[i];
+  return a;
+}
+
 ActuatorLimits urdf_actuator_limits(const Model& model) {
   const int n = model.nq();
   ActuatorLimits a;
   a.max_velocity = VecX::Zero(n);
-  a.max_acceleration = VecX::Zero(n);
   a.max_torque = VecX::Zero(n);
+  a.continuous_torque = VecX::Zero(n);
   a.reduction = VecX::Zero(n);
+  a.rotor_inertia = VecX::Zero(n);
+  a.shutdown_torque = VecX::Zero(n);
+  a.caps.max_velocity = VecX::Zero(n);
+  a.caps.max_acceleration = VecX::Zero(n);
   a.source.assign(static_cast<std::size_t>(n), "urdf");
   for (int i = 0; i < n; ++i) {
     a.max_velocity[i] = model.q_joint(i).max_velocity;
@@ -37,6 +48,17 @@ ActuatorLimits load_actuator_limits(const Model& model, const std::filesystem::p
   if (!joints.is_object()) throw InputError(sidecar.string() + " joints", "must be an object");
   ActuatorLimits a = urdf_actuator_limits(model);
   a.sidecar_path = sidecar.string();
+  auto number = [&](const nlohmann::json& v, const std::string& where) {
+    if (!v.is_number() || !std::isfinite(v.get<double>()) || v.get<double>() < 0)
+      throw InputError(sidecar.string() + " " + where, "must be a finite number >= 0");
+    return v.get<double>();
+  };
+  if (j.contains("shutdown_window_s")) a.shutdown_window_s = number(j["shutdown_window_s"], "shutdown_window_s");
+  if (j.contains("caps_profile") && j["caps_profile"].is_object()) {
+    const auto& c = j["caps_profile"];
+    if (c.contains("name") && c["name"].is_string()) a.caps.name = c["name"].get<std::string>();
+    if (c.contains("source") && c["source"].is_string()) a.caps.source = c["source"].get<std::string>();
+  }
   for (auto it = joints.begin(); it != joints.end(); ++it) {
     if (!it.value().is_object()) continue;  // notes such as "left_arm": "mirror ..."
     const auto qi = model.find_q(it.key());
@@ -46,16 +68,17 @@ ActuatorLimits load_actuator_limits(const Model& model, const std::filesystem::p
     }
     auto take = [&](const char* key, VecX& dst) {
       if (!it.value().contains(key)) return false;
-      const auto& v = it.value()[key];
-      if (!v.is_number() || !std::isfinite(v.get<double>()) || v.get<double>() < 0)
-        throw InputError(sidecar.string() + " " + it.key() + "." + key, "must be a finite number >= 0");
-      dst[*qi] = v.get<double>();
+      dst[*qi] = number(it.value()[key], it.key() + "." + key);
       return true;
     };
     const bool v = take("max_velocity_rad_s", a.max_velocity);
-    const bool acc = take("max_acceleration_rad_s2", a.max_acceleration);
+    const bool acc = take("max_acceleration_rad_s2", a.caps.max_acceleration);
     const bool t = take("max_torque_Nm", a.max_torque);
+    take("continuous_torque_Nm", a.continuous_torque);
     take("reduction", a.reduction);
+    take("rotor_inertia_kgm2", a.rotor_inertia);
+    take("shutdown_torque_Nm", a.shutdown_torque);
+    if (!take("cap_velocity_rad_s", a.caps.max_velocity) && acc) a.caps.max_velocity[*qi] = a.max_velocity[*qi];
     auto& src = a.source[static_cast<std::size_t>(*qi)];
     src = (v && t) ? "actuators.json" : (acc || v || t) ? "urdf+actuators.json" : "urdf";
   }

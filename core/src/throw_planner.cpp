@@ -124,7 +124,7 @@ std::vector<JointFeasibility> trajectory_feasibility(const Model& model, const C
     f.name = model.q_joint(qi).name;
     f.q_index = qi;
     f.max_velocity = limits.max_velocity[qi];
-    f.max_acceleration = limits.max_acceleration[qi];
+    f.max_acceleration = limits.caps.max_acceleration[qi];
     f.max_torque = limits.max_torque[qi];
     out.push_back(f);
   }
@@ -249,7 +249,7 @@ ThrowPlan ThrowPlanner::Impl::plan(const ThrowRequest& in) {
                                         std::to_string(binding.q_template[i]));
   }
   for (int qi : chain_q) {
-    if (!(limits.max_velocity[qi] > 0 && limits.max_acceleration[qi] > 0))
+    if (!(limits.max_velocity[qi] > 0 && limits.caps.max_acceleration[qi] > 0))
       throw InputError("actuator_limits", "joint '" + model.q_joint(qi).name + "' needs a velocity and an acceleration limit");
   }
   if (!world.is_free(r.q_initial, scratch)) throw InputError("q_initial", "in self-collision");
@@ -279,7 +279,7 @@ ThrowPlan ThrowPlanner::Impl::plan(const ThrowRequest& in) {
   VecX v_max(nc), a_max(nc);
   for (Eigen::Index k = 0; k < nc; ++k) {
     v_max[k] = limits.max_velocity[chain_q[static_cast<std::size_t>(k)]] * r.velocity_scale;
-    a_max[k] = limits.max_acceleration[chain_q[static_cast<std::size_t>(k)]] * r.acceleration_scale;
+    a_max[k] = limits.caps.max_acceleration[chain_q[static_cast<std::size_t>(k)]] * r.acceleration_scale;
   }
   TmpOptions tmp;
   tmp.period = r.T_r;

@@ -263,7 +263,7 @@ void add_simulation_routes(App& app, Router& r) {
               o["limits"] = {{"lower", finite_or_null(joint.lower)},
                              {"upper", finite_or_null(joint.upper)},
                              {"velocity", limits.max_velocity[*qi]},
-                             {"acceleration", limits.max_acceleration[*qi]},
+                             {"acceleration", limits.caps.max_acceleration[*qi]},
                              {"torque", limits.max_torque[*qi]}};
             }
             joints.push_back(std::move(o));

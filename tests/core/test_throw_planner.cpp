@@ -118,7 +118,7 @@ TEST(ThrowPlanner, MovingEntryHasNoVelocityStep) {
     for (int qi : p.chain_q) {
       const double acc = (p.q[static_cast<std::size_t>(k) + 1][qi] - 2 * p.q[static_cast<std::size_t>(k)][qi] +
                           p.q[static_cast<std::size_t>(k) - 1][qi]) / (r.T_r * r.T_r);
-      EXPECT_LE(std::abs(acc), L.max_acceleration[qi] * r.acceleration_scale * (1 + 1e-6) + 1e-6) << "step " << k;
+      EXPECT_LE(std::abs(acc), L.caps.max_acceleration[qi] * r.acceleration_scale * (1 + 1e-6) + 1e-6) << "step " << k;
     }
   }
 }
