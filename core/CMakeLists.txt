@@ -4,11 +4,15 @@ add_library(throwmap_core STATIC ${THROWMAP_CORE_SOURCES})
 add_library(throwmap::core ALIAS throwmap_core)
 target_include_directories(throwmap_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                          PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_include_directories(throwmap_core SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS} ${NANOFLANN_INCLUDE_DIR})
+# GLPK (Debian libglpk-dev) solves the per-sample velocity-capability LP; it ships no
+# CMake or pkg-config file.
+find_path(GLPK_INCLUDE_DIR glpk.h REQUIRED)
+find_library(GLPK_LIBRARY glpk REQUIRED)
+target_include_directories(throwmap_core SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS} ${NANOFLANN_INCLUDE_DIR} ${GLPK_INCLUDE_DIR})
 target_link_libraries(throwmap_core
   PUBLIC Eigen3::Eigen Threads::Threads
   PUBLIC nlohmann_json::nlohmann_json
-  PRIVATE throwmap_bullet assimp::assimp ${urdfdom_LIBRARIES} throwmap_tinyxml)
+  PRIVATE throwmap_bullet assimp::assimp ${urdfdom_LIBRARIES} throwmap_tinyxml ${GLPK_LIBRARY})
 target_compile_definitions(throwmap_core PRIVATE
   THROWMAP_ASSETS_DIR="${THROWMAP_ASSETS_DIR}"
   THROWMAP_VERSION="${PROJECT_VERSION}")
