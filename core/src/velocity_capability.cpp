@@ -154,7 +154,8 @@ CapabilityResult VelocityCapability::solve(const Jacobian3X& J, const VecX& v_ma
   glp_init_smcp(&parm);
   parm.msg_lev = GLP_MSG_OFF;
   parm.presolve = GLP_OFF;
-  parm.meth = GLP_PRIMAL;
+  parm.meth = GLP_DUALP;  // measured: 4.9 us warm vs 5.6 us primal (bench_capability)
+  parm.pricing = GLP_PT_STD;
   parm.it_lim = 100 * (n_ + 2);  // a 2-row LP needs a handful of pivots; never hang
   int rc = glp_simplex(lp, &parm);
   if (rc != 0 && rc != GLP_EITLIM) {

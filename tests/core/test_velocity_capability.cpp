@@ -7,7 +7,9 @@
 #include <limits>
 
 #include "srm_test_arm.hpp"
+#include "test_support.hpp"
 #include "throwmap/actuator_limits.hpp"
+#include "throwmap/allowed_collision_matrix.hpp"
 #include "throwmap/chain.hpp"
 #include "throwmap/error.hpp"
 #include "throwmap/kinematics.hpp"
@@ -353,6 +355,41 @@ TEST(SrmVelocityCapability, BadInputIsAnInputError) {
          <axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint><link name="b"/></robot>)",
       std::filesystem::temp_directory_path());
   EXPECT_THROW(srm_velocity_capability(other, arm_map(), kDir, urdf_actuator_limits(other), 1), InputError);
+}
+
+TEST(SrmVelocityCapability, HuboTorsoYawIsASupportJointThatOnlyAdds) {
+  // The shipped Hubo (a missing asset fails here): Torso is the root, so TY's child side
+  // is the hip and legs, which stand still while the torso turns above them.
+  const Model& model = test::hubo();
+  const CollisionWorld world(model, CollisionOptions{}, load_default_acm(model));
+  const SparseReachableMap map = test::hubo_right_arm_srm(world, 4000);
+  ASSERT_GT(map.size(), 2000u);
+  const ActuatorLimits limits = default_actuator_limits(model);
+  const CapabilityColumns cols = capability_columns(model, map, limits, {"TY"});
+  ASSERT_EQ(cols.size(), 8);
+  EXPECT_EQ(cols.extra_sign, std::vector<double>{-1.0});
+  EXPECT_EQ(cols.v_max[7], limits.max_velocity[*model.find_q("TY")]);
+  const Vec3 d(std::cos(M_PI / 4) * std::cos(4 * M_PI / 180), std::cos(M_PI / 4) * std::sin(4 * M_PI / 180),
+               std::sin(M_PI / 4));
+  const auto arm = srm_velocity_capability(model, map, d, limits, 2);
+  const auto with_ty = srm_velocity_capability(model, map, d, limits, 2, {"TY"});
+  KinematicsData data(model);
+  const CapabilityColumns arm_cols = capability_columns(model, map, limits);
+  double best = 0;
+  for (std::size_t i = 0; i < map.size(); ++i) {
+    ASSERT_GE(with_ty[i], arm[i] * (1 - 1e-6)) << i;
+    best = std::max(best, static_cast<double>(arm[i]));
+    if (i % 50 != 0) continue;
+    const VecX q = srm_configuration(cols.binding, map.joints(i));
+    const Jacobian3X J = capability_jacobian(model, arm_cols, q, data);
+    EXPECT_GE(capability_upper_bound(J, arm_cols.v_max, d), arm[i] * (1 - 1e-6)) << i;
+    // The TY column: the hand turning about the TY axis (world z through the joint), reversed.
+    const Jacobian3X J8 = capability_jacobian(model, cols, q, data);
+    const Vec3 p = chain_point(cols.binding.chain, data);
+    const Iso3& X_WHip = data.X_WL[static_cast<std::size_t>(*model.find_link("Hip"))];
+    EXPECT_LT((J8.col(7) + Vec3::UnitZ().cross(p - X_WHip.translation())).norm(), 1e-12) << i;
+  }
+  EXPECT_GT(best, 0.0);
 }
 
 }  // namespace
