@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <vector>
 
 #include "throwmap/actuator_limits.hpp"
@@ -60,15 +61,24 @@ Vec3 release_direction() {
   return {std::cos(pitch) * std::cos(yaw), std::cos(pitch) * std::sin(yaw), std::sin(pitch)};
 }
 
+double process_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
 // The whole map: FK + Jacobian + LP per kept sample. Arg: 0 arm only, 1 with TY.
 void BM_SrmCapability(benchmark::State& state) {
   const auto& map = map_1m();
   const std::vector<std::string> extra = state.range(0) ? std::vector<std::string>{"TY"} : std::vector<std::string>{};
   std::vector<float> values;
   double seconds = 0;
+  double cpu = 0;
   for (auto _ : state) {
     const auto t0 = std::chrono::steady_clock::now();
+    const double c0 = process_cpu_seconds();
     values = srm_velocity_capability(hubo().model, map, release_direction(), hubo().limits, kThreads, extra);
+    cpu += process_cpu_seconds() - c0;
     seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     benchmark::DoNotOptimize(values.data());
   }
@@ -79,8 +89,10 @@ void BM_SrmCapability(benchmark::State& state) {
   state.counters["max_m_s"] = max;
   state.counters["frac_ge_4.85"] = static_cast<double>(reach) / static_cast<double>(map.size());
   // Wall time per kept sample with kThreads threads (FK + Jacobian + LP).
-  state.counters["us_per_sample"] =
-      seconds * 1e6 / (static_cast<double>(map.size()) * static_cast<double>(state.iterations()));
+  const double samples = static_cast<double>(map.size()) * static_cast<double>(state.iterations());
+  state.counters["us_per_sample"] = seconds * 1e6 / samples;
+  // CPU of all threads per sample: what the machine's load does not change.
+  state.counters["cpu_us_per_sample"] = cpu * 1e6 / samples;
 }
 BENCHMARK(BM_SrmCapability)->Arg(0)->Arg(1)->Iterations(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
