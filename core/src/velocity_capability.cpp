@@ -119,7 +119,7 @@ CapabilityResult VelocityCapability::solve(const Jacobian3X& J, const VecX& v_ma
 
   glp_prob* lp = as_lp(lp_);
   // Scaled columns a_i = J_i v_max_i (u_i = qd_i / v_max_i) and their components
-  // perpendicular to u, M (2 x n). Its rows are rotated onto the principal axes of M M^T:
+  // perpendicular to u, M (2 x n). Its rows are rotated onto M's left singular vectors:
   // a direction whose singular value is round-off (d in the span of fewer columns, a
   // singular pose) is a dependent row and is dropped, or the LP would read the
   // round-off as a constraint and pin the rates to 0.
