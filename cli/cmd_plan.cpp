@@ -37,8 +37,7 @@ void run_plan(const PlanCliOptions& o, const GlobalOptions& global) {
   const Model& model = load_selected_model(global);
   ThrowRequest base;
   if (!o.preset.empty()) {
-    if (o.preset != "paper") throw InputError("--preset", "'" + o.preset + "' is not 'paper'");
-    base = paper_preset_request();
+    base = preset_request(o.preset, "--preset");
   }
   ThrowRequest request = base;
   if (!o.request_path.empty()) {
@@ -58,7 +57,7 @@ void run_plan(const PlanCliOptions& o, const GlobalOptions& global) {
     }
     request = throw_request_from_json(j, model, base);
   } else if (o.preset.empty()) {
-    throw InputError("plan", "give --request FILE (or '-') or --preset paper");
+    throw InputError("plan", "give --request FILE (or '-') or --preset paper|paper-executable");
   }
   CollisionWorld world(model, CollisionOptions{}, select_acm(model, o.acm));
   const auto chain = make_chain(model, "Torso", o.chain_tip);
@@ -85,7 +84,7 @@ void register_plan_command(CLI::App& app, GlobalOptions& global) {
   auto o = std::make_shared<PlanCliOptions>();
   CLI::App* cmd = app.add_subcommand("plan", "Plan a throw: JSON request in, JSON plan out");
   cmd->add_option("--request", o->request_path, "Request JSON file ('-' = stdin); fields override --preset");
-  cmd->add_option("--preset", o->preset, "Start from a preset request: 'paper' (section III)");
+  cmd->add_option("--preset", o->preset, "Start from a preset request: 'paper' (section III, the published method) or 'paper-executable' (same throw, executable method)");
   cmd->add_option("--out", o->out, "Plan JSON output (default stdout)");
   cmd->add_option("--csv", o->csv, "Also write the commanded joint trajectory as CSV");
   cmd->add_option("--acm", o->acm, "Allowed-collision matrix JSON (default: the shipped acm.json)");

@@ -94,6 +94,32 @@ ThrowRequest throw_request_from_json(const json& j, const Model& model, ThrowReq
     const std::string& k = it.key();
     const json& v = it.value();
     if (k == "target") r.p_WT = vec3(v, k);
+    else if (k == "method") r.method = parse_enum(v, k, plan_method_from_string);
+    else if (k == "budget_ms") {
+      r.budget_ms = number(v, k);
+      if (r.budget_ms < 0) throw InputError(k, "must be >= 0 (0: no clock)");
+      if (r.budget_ms > limits.max_budget_ms)
+        throw InputError(k, "must be at most " + std::to_string(static_cast<int>(limits.max_budget_ms)) + " ms");
+    }
+    else if (k == "pitch_band_deg") {
+      if (v.is_null()) {
+        r.pitch_band.reset();
+        continue;
+      }
+      if (!v.is_array() || v.size() != 2) throw InputError(k, "must be [lo, hi] in degrees");
+      const double lo = number(v[0], k), hi = number(v[1], k);
+      if (!(lo >= 0 && hi < 90 && lo <= hi)) throw InputError(k, "must be [lo, hi] with 0 <= lo <= hi < 90");
+      r.pitch_band = std::array<double, 2>{lo * kDeg, hi * kDeg};
+    } else if (k == "release_window") {
+      if (v.is_null()) {
+        r.release_window.reset();
+        continue;
+      }
+      if (!v.is_array() || v.size() != 2) throw InputError(k, "must be [lo, hi] line point indices");
+      const int lo = static_cast<int>(integer(v[0], k, 0, 1'000'000)), hi = static_cast<int>(integer(v[1], k, 0, 1'000'000));
+      if (lo > hi) throw InputError(k, "must have lo <= hi");
+      r.release_window = std::array<int, 2>{lo, hi};
+    }
     else if (k == "release_point") r.p_WR = v.is_null() ? std::optional<Vec3>() : std::optional<Vec3>(vec3(v, k));
     else if (k == "launch") r.launch = parse_enum(v, k, launch_mode_from_string);
     else if (k == "pitch_deg") r.pitch = v.is_null() ? std::optional<double>() : std::optional<double>(number(v, k) * kDeg);
@@ -153,7 +179,11 @@ ThrowRequest throw_request_from_json(const json& j, const Model& model, ThrowReq
 json to_json(const ThrowRequest& r, const Model& model) {
   json q0 = json::object();
   for (int i = 0; i < model.nq() && i < r.q_initial.size(); ++i) q0[model.q_joint(i).name] = r.q_initial[i];
-  return {{"target", vec3_json(r.p_WT)},
+  return {{"method", to_string(r.method)},
+          {"budget_ms", r.budget_ms},
+          {"pitch_band_deg", r.pitch_band ? json::array({(*r.pitch_band)[0] / kDeg, (*r.pitch_band)[1] / kDeg}) : json()},
+          {"release_window", r.release_window ? json::array({(*r.release_window)[0], (*r.release_window)[1]}) : json()},
+          {"target", vec3_json(r.p_WT)},
           {"release_point", r.p_WR ? vec3_json(*r.p_WR) : json()},
           {"launch", to_string(r.launch)},
           {"pitch_deg", r.pitch ? json(*r.pitch / kDeg) : json()},
@@ -208,6 +238,9 @@ json to_json(const ThrowPlan& p, const Model& model) {
               {"solutions_found", p.solutions_found},
               {"rejected", rejected},
               {"plan_ms", p.plan_seconds * 1e3},
+              {"stopped_by", p.stopped_by},
+              {"why", p.why},
+              {"capability", {{"best_speed", p.capability_best}, {"tried", p.capability_tried}, {"reached", p.capability_reached}}},
               {"joints", p.joint_names},
               {"grasp_link", p.grasp_link},
               {"p_TP", vec3_json(p.p_TP)}};
@@ -243,10 +276,19 @@ json to_json(const ThrowPlan& p, const Model& model) {
                     {"max_torque", f.max_torque},
                     {"torque_ok", f.torque_ok},
                     {"peak_torque_step", f.peak_torque_step},
-                    {"peak_torque_time", f.peak_torque_step * r.T_r}});
+                    {"peak_torque_time", f.peak_torque_step * r.T_r},
+                    {"rms_torque", f.rms_torque},
+                    {"continuous_torque", f.continuous_torque},
+                    {"caps_acceleration", f.caps_acceleration},
+                    {"velocity_ratio", f.velocity_ratio()},
+                    {"acceleration_ratio", f.acceleration_ratio()},
+                    {"torque_ratio", f.torque_ratio()},
+                    {"ratio", f.ratio()}});
   out["feasibility"] = feas;
   out["feasible"] = p.feasible;
   out["limit_ratio"] = p.limit_ratio;
+  out["executable"] = p.feasible;
+  out["setup_plus_velocity_s"] = p.setup_seconds;
   json traj = json::array();
   for (std::size_t k = 0; k < p.q.size(); ++k) {
     json q = json::array();
@@ -289,6 +331,13 @@ ThrowPlan throw_plan_from_json(const json& j, const Model& model) {
     if (it != rejected.end()) p.rejected[k] = static_cast<int>(integer(*it, "plan.rejected", 0, 1 << 30));
   }
   p.plan_seconds = number(at(j, "plan_ms"), "plan.plan_ms") * 1e-3;
+  if (const auto it = j.find("stopped_by"); it != j.end()) p.stopped_by = text(*it, "plan.stopped_by");
+  if (const auto it = j.find("why"); it != j.end()) p.why = text(*it, "plan.why");
+  if (const auto it = j.find("capability"); it != j.end() && it->is_object()) {
+    p.capability_best = number(at(*it, "best_speed"), "plan.capability.best_speed");
+    p.capability_tried = static_cast<int>(integer(at(*it, "tried"), "plan.capability.tried", 0, 1 << 30));
+    p.capability_reached = static_cast<int>(integer(at(*it, "reached"), "plan.capability.reached", 0, 1 << 30));
+  }
   for (const json& n : at(j, "joints")) {
     const std::string name = text(n, "plan.joints");
     const auto qi = model.find_q(name);
@@ -329,10 +378,16 @@ ThrowPlan throw_plan_from_json(const json& j, const Model& model) {
     jf.max_torque = number(at(f, "max_torque"), "feasibility.max_torque");
     jf.torque_ok = boolean(at(f, "torque_ok"), "feasibility.torque_ok");
     jf.peak_torque_step = static_cast<int>(integer(at(f, "peak_torque_step"), "feasibility", -1, 1 << 30));
+    if (const auto it = f.find("rms_torque"); it != f.end()) jf.rms_torque = number(*it, "feasibility.rms_torque");
+    if (const auto it = f.find("continuous_torque"); it != f.end())
+      jf.continuous_torque = number(*it, "feasibility.continuous_torque");
+    if (const auto it = f.find("caps_acceleration"); it != f.end())
+      jf.caps_acceleration = number(*it, "feasibility.caps_acceleration");
     p.feasibility.push_back(std::move(jf));
   }
   p.feasible = boolean(at(j, "feasible"), "plan.feasible");
   p.limit_ratio = number(at(j, "limit_ratio"), "plan.limit_ratio");
+  if (const auto it = j.find("setup_plus_velocity_s"); it != j.end()) p.setup_seconds = number(*it, "plan.setup_plus_velocity_s");
   for (const json& row : at(j, "trajectory")) {
     p.t.push_back(number(at(row, "t"), "trajectory.t"));
     p.phase.push_back(phase_from_string(text(at(row, "phase"), "trajectory.phase")));

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "throw_planner_detail.hpp"
 #include "throwmap/error.hpp"
 #include "throwmap/inverse_dynamics.hpp"
 #include "throwmap/random.hpp"
@@ -11,22 +12,12 @@
 
 namespace throwmap {
 
-const char* to_string(ThrowStyle style) {
-  switch (style) {
-    case ThrowStyle::kUnderhand: return "underhand";
-    case ThrowStyle::kOverhand: return "overhand";
-    case ThrowStyle::kSidearm: return "sidearm";
-    case ThrowStyle::kFree: return "free";
-  }
-  return "?";
-}
+const char* to_string(PlanMethod method) { return method == PlanMethod::kPaper ? "paper" : "executable"; }
 
-ThrowStyle throw_style_from_string(const std::string& s) {
-  if (s == "underhand") return ThrowStyle::kUnderhand;
-  if (s == "overhand") return ThrowStyle::kOverhand;
-  if (s == "sidearm") return ThrowStyle::kSidearm;
-  if (s == "free") return ThrowStyle::kFree;
-  throw InputError("style", "'" + s + "' is not one of underhand, overhand, sidearm, free");
+PlanMethod plan_method_from_string(const std::string& s) {
+  if (s == "paper") return PlanMethod::kPaper;
+  if (s == "executable") return PlanMethod::kExecutable;
+  throw InputError("method", "'" + s + "' is not one of paper, executable");
 }
 
 const char* to_string(EntryMode mode) { return mode == EntryMode::kStep ? "step" : "moving"; }
@@ -58,6 +49,12 @@ const char* to_string(RejectReason reason) {
     case RejectReason::kSetupCollision: return "setup_collision";
     case RejectReason::kStopJointLimit: return "stop_joint_limit";
     case RejectReason::kStopCollision: return "stop_collision";
+    case RejectReason::kCapability: return "capability";
+    case RejectReason::kLineSpeed: return "line_speed";
+    case RejectReason::kEntryTorque: return "entry_torque";
+    case RejectReason::kStopTorque: return "stop_torque";
+    case RejectReason::kSetupTorque: return "setup_torque";
+    case RejectReason::kLineTorque: return "line_torque";
     case RejectReason::kCount: break;
   }
   return "?";
@@ -87,123 +84,53 @@ ThrowRequest paper_preset_request() {
   r.style = ThrowStyle::kUnderhand;
   r.entry = EntryMode::kStep;
   r.retarget = false;
+  r.method = PlanMethod::kPaper;
   return r;
 }
 
-namespace {
-
-double style_pitch(ThrowStyle s) {
-  switch (s) {
-    case ThrowStyle::kOverhand: return 30.0 * M_PI / 180.0;
-    case ThrowStyle::kSidearm: return 15.0 * M_PI / 180.0;
-    default: return 45.0 * M_PI / 180.0;
-  }
+ThrowRequest paper_executable_preset_request() {
+  ThrowRequest r = paper_preset_request();
+  r.method = PlanMethod::kExecutable;
+  r.entry = EntryMode::kMoving;
+  r.retarget = true;
+  r.release_index = -1;  // searched within the window
+  return r;
 }
 
-// start_B = L_d(0), p_B = the release point, both in the base frame.
-bool in_style_region(ThrowStyle s, const Vec3& start_B, const Vec3& p_B, const Vec3& mean_B) {
-  switch (s) {
-    case ThrowStyle::kUnderhand: return start_B.z() <= -0.2;
-    case ThrowStyle::kOverhand: return p_B.z() >= 0.15;
-    case ThrowStyle::kSidearm:
-      return std::abs(p_B.z()) <= 0.15 && std::abs(p_B.y() - mean_B.y()) > 0.12 &&
-             (p_B.y() - mean_B.y()) * (mean_B.y() >= 0 ? 1.0 : -1.0) > 0;
-    case ThrowStyle::kFree: return true;
-  }
-  return true;
+std::vector<std::string> preset_names() { return {"paper", "paper-executable"}; }
+
+ThrowRequest preset_request(const std::string& name, const std::string& field) {
+  if (name == "paper") return paper_preset_request();
+  if (name == "paper-executable") return paper_executable_preset_request();
+  throw InputError(field, "'" + name + "' is not one of paper, paper-executable");
 }
 
-}  // namespace
-
-std::vector<JointFeasibility> trajectory_feasibility(const Model& model, const Chain& chain,
-                                                     const std::vector<VecX>& q, double T_r, int release_step,
-                                                     double ball_mass, double gravity, const ActuatorLimits& limits) {
-  std::vector<JointFeasibility> out;
-  for (int qi : chain.q_indices) {
-    JointFeasibility f;
-    f.name = model.q_joint(qi).name;
-    f.q_index = qi;
-    f.max_velocity = limits.max_velocity[qi];
-    f.max_acceleration = limits.caps.max_acceleration[qi];
-    f.max_torque = limits.max_torque[qi];
-    out.push_back(f);
-  }
-  if (q.empty()) return out;
-  const int M = static_cast<int>(q.size());
-  KinematicsData data(model);
-  DynamicsOptions with_ball;
-  with_ball.gravity = gravity;
-  with_ball.payload = {chain.tip_link, chain.p_TP, ball_mass};
-  DynamicsOptions without = with_ball;
-  without.payload = PointMass{};
-  // At rest before the first command and after the last (the setup starts from rest,
-  // the stop phase ends at rest): q_{-1} = q_0, q_M = q_{M-1}.
-  auto at = [&](int k) -> const VecX& { return q[static_cast<std::size_t>(std::clamp(k, 0, M - 1))]; };
-  for (int k = 0; k < M; ++k) {
-    const VecX v_back = (at(k) - at(k - 1)) / T_r;  // command-to-command velocity
-    const VecX v_mid = (at(k + 1) - at(k - 1)) / (2 * T_r);
-    const VecX acc = (at(k + 1) - 2 * at(k) + at(k - 1)) / (T_r * T_r);
-    const VecX tau = inverse_dynamics(model, at(k), v_mid, acc, k <= release_step ? with_ball : without, data);
-    for (JointFeasibility& f : out) {
-      const double v = std::abs(v_back[f.q_index]), a = std::abs(acc[f.q_index]), t = std::abs(tau[f.q_index]);
-      if (v > f.peak_velocity) f.peak_velocity = v, f.peak_velocity_step = k;
-      if (a > f.peak_acceleration) f.peak_acceleration = a, f.peak_acceleration_step = k;
-      if (t > f.peak_torque) f.peak_torque = t, f.peak_torque_step = k;
-    }
-  }
-  const double slack = 1e-9;
-  for (JointFeasibility& f : out) {
-    f.velocity_ok = f.max_velocity <= 0 || f.peak_velocity <= f.max_velocity * (1 + slack);
-    f.acceleration_ok = f.max_acceleration <= 0 || f.peak_acceleration <= f.max_acceleration * (1 + slack);
-    f.torque_ok = f.max_torque <= 0 || f.peak_torque <= f.max_torque * (1 + slack);
-  }
-  return out;
+ThrowPlanner::Impl::Impl(const CollisionWorld& w, const SparseReachableMap& m, const SrmIndex& i, ActuatorLimits l)
+    : world(w), model(w.model()), map(m), index(i), limits(std::move(l)), binding(bind_srm(model, m.header)),
+      kin(model), scratch(w) {
+  if (limits.size() != model.nq()) throw InputError("actuator_limits", "one entry per movable joint required");
+  if (map.size() == 0) throw InputError("srm", "the map has no samples");
+  if (index.size() != map.size()) throw InputError("srm_index", "does not index this map");
+  forward_kinematics(model, binding.q_template, kin);
+  X_WB = kin.X_WL[static_cast<std::size_t>(binding.chain.base_link)];
+  for (std::size_t s = 0; s < map.size(); ++s) mean_B += map.point(s).cast<double>();
+  mean_B /= static_cast<double>(map.size());
+  chain_q = binding.chain.q_indices;
+  arm = arm_frame(model, binding.chain, binding.q_template);
+  model_hash = model.hash();
+  srm_key = map.header.request_key();
 }
 
-struct ThrowPlanner::Impl {
-  const CollisionWorld& world;
-  const Model& model;
-  const SparseReachableMap& map;
-  const SrmIndex& index;
-  ActuatorLimits limits;
-  SrmBinding binding;
-  Iso3 X_WB = Iso3::Identity();
-  Vec3 mean_B = Vec3::Zero();
-  KinematicsData kin;
-  CollisionScratch scratch;
-  std::vector<int> chain_q;
-  std::uint64_t model_hash = 0;  // Model::hash() hashes every mesh: once, not per plan
-  std::uint64_t srm_key = 0;
+VecX ThrowPlanner::Impl::chain_part(const VecX& q) const {
+  VecX c(static_cast<Eigen::Index>(chain_q.size()));
+  for (std::size_t k = 0; k < chain_q.size(); ++k) c[static_cast<Eigen::Index>(k)] = q[chain_q[k]];
+  return c;
+}
 
-  Impl(const CollisionWorld& w, const SparseReachableMap& m, const SrmIndex& i, ActuatorLimits l)
-      : world(w), model(w.model()), map(m), index(i), limits(std::move(l)), binding(bind_srm(model, m.header)),
-        kin(model), scratch(w) {
-    if (limits.size() != model.nq()) throw InputError("actuator_limits", "one entry per movable joint required");
-    if (map.size() == 0) throw InputError("srm", "the map has no samples");
-    if (index.size() != map.size()) throw InputError("srm_index", "does not index this map");
-    forward_kinematics(model, binding.q_template, kin);
-    X_WB = kin.X_WL[static_cast<std::size_t>(binding.chain.base_link)];
-    for (std::size_t s = 0; s < map.size(); ++s) mean_B += map.point(s).cast<double>();
-    mean_B /= static_cast<double>(map.size());
-    chain_q = binding.chain.q_indices;
-    model_hash = model.hash();
-    srm_key = map.header.request_key();
-  }
-
-  bool pose_ok(const VecX& q) { return model.within_limits(q, 1e-9) && world.is_free(q, scratch); }
-
-  VecX chain_part(const VecX& q) const {
-    VecX c(static_cast<Eigen::Index>(chain_q.size()));
-    for (std::size_t k = 0; k < chain_q.size(); ++k) c[static_cast<Eigen::Index>(k)] = q[chain_q[k]];
-    return c;
-  }
-  VecX with_chain(VecX q, const VecX& c) const {
-    for (std::size_t k = 0; k < chain_q.size(); ++k) q[chain_q[k]] = c[static_cast<Eigen::Index>(k)];
-    return q;
-  }
-
-  ThrowPlan plan(const ThrowRequest& in);
-};
+VecX ThrowPlanner::Impl::with_chain(VecX q, const VecX& c) const {
+  for (std::size_t k = 0; k < chain_q.size(); ++k) q[chain_q[k]] = c[static_cast<Eigen::Index>(k)];
+  return q;
+}
 
 ThrowPlanner::ThrowPlanner(const CollisionWorld& world, const SparseReachableMap& map, const SrmIndex& index,
                            ActuatorLimits limits)
@@ -214,29 +141,39 @@ Vec3 ThrowPlanner::srm_mean_W() const { return impl_->X_WB * impl_->mean_B; }
 const ActuatorLimits& ThrowPlanner::limits() const { return impl_->limits; }
 ThrowPlan ThrowPlanner::plan(const ThrowRequest& request) { return impl_->plan(request); }
 
-ThrowPlan ThrowPlanner::Impl::plan(const ThrowRequest& in) {
-  const auto t0 = std::chrono::steady_clock::now();
-  ThrowPlan out;
-  ThrowRequest& r = out.request;
-  r = in;
-  // Validation and defaults.
+void ThrowPlanner::Impl::prepare(ThrowRequest& r, ThrowPlan& out, int& N) {
   if (!r.p_WT.allFinite()) throw InputError("target", "must be three finite numbers");
+  if (r.p_WT.cwiseAbs().maxCoeff() > 1e6) throw InputError("target", "must be within 1000 km of the robot");
   if (r.p_WR && !r.p_WR->allFinite()) throw InputError("release_point", "must be three finite numbers");
+  if (r.p_WR && r.p_WR->cwiseAbs().maxCoeff() > 1e6) throw InputError("release_point", "must be within 1000 km");
   if (!(std::isfinite(r.T_r) && r.T_r > 0)) throw InputError("T_r", "must be finite and > 0");
   if (!(std::isfinite(r.t_e) && r.t_e > 0)) throw InputError("t_e", "must be finite and > 0");
   const double steps = r.t_e / r.T_r;
-  const int N = static_cast<int>(std::lround(steps));
+  N = static_cast<int>(std::lround(steps));
   if (std::abs(steps - N) > 1e-6 || N < 1) throw InputError("t_e", "must be a whole multiple (>= 1) of T_r");
   if (!(std::isfinite(r.d) && r.d > 0)) throw InputError("d", "must be finite and > 0");
   if (r.max_candidates < 1) throw InputError("max_candidates", "must be >= 1");
   if (r.solutions < 1) throw InputError("solutions", "must be >= 1");
   if (r.release_index < -1 || r.release_index > N) throw InputError("release_index", "must be -1 or 0..t_e/T_r");
+  if (!(std::isfinite(r.budget_ms) && r.budget_ms >= 0)) throw InputError("budget_ms", "must be finite and >= 0");
+  if (r.pitch_band) {
+    const auto& b = *r.pitch_band;
+    if (!(std::isfinite(b[0]) && std::isfinite(b[1]) && b[0] >= 0 && b[1] < M_PI / 2 && b[0] <= b[1]))
+      throw InputError("pitch_band_deg", "must be [lo, hi] with 0 <= lo <= hi < 90");
+  }
+  if (r.release_window) {
+    const auto& w = *r.release_window;
+    if (!(w[0] >= 0 && w[1] <= N && w[0] <= w[1]))
+      throw InputError("release_window", "must be [lo, hi] with 0 <= lo <= hi <= t_e/T_r (" + std::to_string(N) + ")");
+  }
   if (!(std::isfinite(r.ball_mass) && r.ball_mass >= 0)) throw InputError("ball_mass", "must be finite and >= 0");
   if (!(std::isfinite(r.velocity_scale) && r.velocity_scale > 0)) throw InputError("velocity_scale", "must be finite and > 0");
   if (!(std::isfinite(r.acceleration_scale) && r.acceleration_scale > 0))
     throw InputError("acceleration_scale", "must be finite and > 0");
   if (r.pitch && !std::isfinite(*r.pitch)) throw InputError("pitch", "must be finite");
-  if (!r.pitch) r.pitch = style_pitch(r.style);
+  if (!r.pitch) r.pitch = r.pitch_band ? 0.5 * ((*r.pitch_band)[0] + (*r.pitch_band)[1]) : style_pitch(r.style);
+  if (r.pitch_band && (*r.pitch < (*r.pitch_band)[0] - 1e-12 || *r.pitch > (*r.pitch_band)[1] + 1e-12))
+    throw InputError("pitch_deg", "must lie within pitch_band_deg");
   if (!r.p_WR) r.p_WR = X_WB * mean_B;
   if (r.q_initial.size() == 0) r.q_initial = model.home_configuration();
   if (r.q_initial.size() != model.nq() || !r.q_initial.allFinite())
@@ -249,12 +186,15 @@ ThrowPlan ThrowPlanner::Impl::plan(const ThrowRequest& in) {
                                         std::to_string(binding.q_template[i]));
   }
   for (int qi : chain_q) {
-    if (!(limits.max_velocity[qi] > 0 && limits.caps.max_acceleration[qi] > 0))
-      throw InputError("actuator_limits", "joint '" + model.q_joint(qi).name + "' needs a velocity and an acceleration limit");
+    if (!(limits.max_velocity[qi] > 0))
+      throw InputError("actuator_limits", "joint '" + model.q_joint(qi).name + "' needs a speed limit (no-load speed)");
+    if (r.method == PlanMethod::kPaper && !(limits.caps.max_acceleration[qi] > 0))
+      throw InputError("actuator_limits", "the paper method's TMP needs an acceleration cap for joint '" +
+                                              model.q_joint(qi).name + "' (the caps profile)");
+    if (r.method == PlanMethod::kExecutable && !(limits.max_torque[qi] > 0))
+      throw InputError("actuator_limits", "the executable method needs a peak torque for joint '" + model.q_joint(qi).name + "'");
   }
   if (!world.is_free(r.q_initial, scratch)) throw InputError("q_initial", "in self-collision");
-  const int rel = r.release_index < 0 ? N : r.release_index;
-  r.release_index = rel;
   out.model_hash = model_hash;
   out.srm_key = srm_key;
   out.srm_samples = map.size();
@@ -262,7 +202,44 @@ ThrowPlan ThrowPlanner::Impl::plan(const ThrowRequest& in) {
   out.chain_q = chain_q;
   out.grasp_link = model.links[static_cast<std::size_t>(binding.chain.tip_link)].name;
   out.p_TP = binding.chain.p_TP;
+}
 
+ThrowPlan ThrowPlanner::Impl::plan(const ThrowRequest& in) {
+  const auto t0 = std::chrono::steady_clock::now();
+  ThrowPlan out;
+  out.request = in;
+  int N = 0;
+  prepare(out.request, out, N);
+  if (out.request.method == PlanMethod::kPaper)
+    plan_paper(out, N);
+  else
+    plan_executable(out, N, t0);
+  if (out.status == PlanStatus::kOk) finish(out);
+  out.plan_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+void ThrowPlanner::Impl::finish(ThrowPlan& out) const {
+  const ThrowRequest& r = out.request;
+  // Where the ball lands at the target's height, from the actual release.
+  const ReleaseVelocity& V = out.release;
+  const double range = ballistic_range(V.speed, V.pitch, r.p_WT.z() - out.p_WR_actual.z(), r.gravity);
+  out.p_W_landing = out.p_WR_actual + range * Vec3(std::cos(V.yaw), std::sin(V.yaw), 0.0);
+  out.p_W_landing.z() = r.p_WT.z();
+  out.landing_miss = (out.p_W_landing - r.p_WT).norm();
+  out.limit_ratio = limit_ratio(out.feasibility);
+  out.feasible = within_limits(out.feasibility);
+  out.setup_seconds = out.release_step >= 0 && out.line_start_step >= 0
+                          ? (out.line_start_step + static_cast<int>(out.line_W.size()) - 1) * r.T_r
+                          : 0.0;
+}
+
+// The published method (sections II-C to II-E): the first valid line from random SRM
+// samples, IK by the Jacobian transpose, the TMP under the software caps profile.
+void ThrowPlanner::Impl::plan_paper(ThrowPlan& out, int N) {
+  ThrowRequest& r = out.request;
+  const int rel = r.release_index < 0 ? N : r.release_index;
+  r.release_index = rel;
   ReleaseRequest rr;
   rr.p_WT = r.p_WT;
   rr.p_WR = *r.p_WR;
@@ -272,14 +249,16 @@ ThrowPlan ThrowPlanner::Impl::plan(const ThrowRequest& in) {
   out.release = solve_release_velocity(rr);
   if (!out.release.ok()) {
     out.status = PlanStatus::kReleaseImpossible;
-    return out;
+    return;
   }
 
   const auto nc = static_cast<Eigen::Index>(chain_q.size());
   VecX v_max(nc), a_max(nc);
   for (Eigen::Index k = 0; k < nc; ++k) {
-    v_max[k] = limits.max_velocity[chain_q[static_cast<std::size_t>(k)]] * r.velocity_scale;
-    a_max[k] = limits.caps.max_acceleration[chain_q[static_cast<std::size_t>(k)]] * r.acceleration_scale;
+    const int qi = chain_q[static_cast<std::size_t>(k)];
+    const double v_cap = limits.caps.max_velocity[qi] > 0 ? limits.caps.max_velocity[qi] : limits.max_velocity[qi];
+    v_max[k] = v_cap * r.velocity_scale;
+    a_max[k] = limits.caps.max_acceleration[qi] * r.acceleration_scale;
   }
   TmpOptions tmp;
   tmp.period = r.T_r;
@@ -291,15 +270,16 @@ ThrowPlan ThrowPlanner::Impl::plan(const ThrowRequest& in) {
   std::vector<double> residual(line_W.size(), 0.0);
   const Iso3 X_BW = X_WB.inverse(Eigen::Isometry);
   auto reject = [&](RejectReason why) { ++out.rejected[static_cast<std::size_t>(why)]; };
+  auto in_style = [&](const Vec3& p_W, const Vec3& v_W) { return matches_style(r.style, arm, p_W, v_W); };
 
-  // The style's region is a property of L_d(0) and of the nominal line: draw only from
-  // the SRM samples that satisfy it (re-checked below when retargeting moves the line).
+  // The style is a property of the release point and V_e: draw only from the SRM samples
+  // whose nominal line satisfies it (re-checked below when retargeting moves the line).
   std::vector<std::uint32_t> pool;
   {
-    const Vec3 shift_B = X_BW.linear() * (rel * r.T_r * out.release.V_W);
+    const Vec3 shift_W = rel * r.T_r * out.release.V_W;
     for (std::size_t k = 0; k < map.size(); ++k) {
-      const Vec3 p_B = map.point(k).cast<double>();
-      if (in_style_region(r.style, p_B, p_B + shift_B, mean_B)) pool.push_back(static_cast<std::uint32_t>(k));
+      const Vec3 p_W = X_WB * map.point(k).cast<double>();
+      if (in_style(p_W + shift_W, out.release.V_W)) pool.push_back(static_cast<std::uint32_t>(k));
     }
   }
   out.style_pool = pool.size();
@@ -323,7 +303,7 @@ ThrowPlan ThrowPlanner::Impl::plan(const ThrowRequest& in) {
       line_W[static_cast<std::size_t>(n)] = p0_W + n * r.T_r * V.V_W;  // eq (7)
       line_B[static_cast<std::size_t>(n)] = X_BW * line_W[static_cast<std::size_t>(n)];
     }
-    if (!in_style_region(r.style, line_B[0], line_B[static_cast<std::size_t>(rel)], mean_B)) {
+    if (!in_style(line_W[static_cast<std::size_t>(rel)], V.V_W)) {
       reject(RejectReason::kStyleRegion);
       continue;
     }
@@ -448,11 +428,7 @@ ThrowPlan ThrowPlanner::Impl::plan(const ThrowRequest& in) {
     for (const VecX& q : stop_q) push(q, Phase::kStop);
     cand.feasibility = trajectory_feasibility(model, binding.chain, cand.q, r.T_r, cand.release_step, r.ball_mass,
                                               r.gravity, limits);
-    cand.limit_ratio = 0.0;
-    for (const JointFeasibility& f : cand.feasibility) {
-      if (f.max_velocity > 0) cand.limit_ratio = std::max(cand.limit_ratio, f.peak_velocity / f.max_velocity);
-      if (f.max_torque > 0) cand.limit_ratio = std::max(cand.limit_ratio, f.peak_torque / f.max_torque);
-    }
+    cand.limit_ratio = limit_ratio(cand.feasibility);
     ++out.solutions_found;
     if (out.status != PlanStatus::kOk || cand.limit_ratio < out.limit_ratio) {
       out.status = PlanStatus::kOk;
@@ -474,17 +450,6 @@ ThrowPlan ThrowPlanner::Impl::plan(const ThrowRequest& in) {
     }
     if (out.solutions_found >= r.solutions) break;
   }
-  if (out.status == PlanStatus::kOk) {
-    // Where the ball lands at the target's height, from the actual release.
-    const ReleaseVelocity& V = out.release;
-    const double range = ballistic_range(V.speed, V.pitch, r.p_WT.z() - out.p_WR_actual.z(), r.gravity);
-    out.p_W_landing = out.p_WR_actual + range * Vec3(std::cos(V.yaw), std::sin(V.yaw), 0.0);
-    out.p_W_landing.z() = r.p_WT.z();
-    out.landing_miss = (out.p_W_landing - r.p_WT).norm();
-    out.feasible = std::all_of(out.feasibility.begin(), out.feasibility.end(), [](const JointFeasibility& f) { return f.ok(); });
-  }
-  out.plan_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return out;
 }
 
 }  // namespace throwmap

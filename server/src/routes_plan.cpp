@@ -4,6 +4,7 @@
 // right-arm map (Torso -> rightHandGrasp, the CLI's map): an ordinary SRM job, marked
 // "default" in its parameters, started by the first plan that needs it and reused (also
 // after a restart) while it exists. The plan records the map's id either way.
+#include <algorithm>
 #include <atomic>
 #include <list>
 #include <mutex>
@@ -194,8 +195,10 @@ nlohmann::json plan_summary(const StoredPlan& s) {
                       {"status", to_string(p.status)},
                       {"created_unix", s.created_unix},
                       {"srm", s.srm},
+                      {"method", to_string(p.request.method)},
                       {"style", to_string(p.request.style)},
                       {"entry", to_string(p.request.entry)},
+                      {"why", p.why},
                       {"release_speed", p.release.speed},
                       {"plan_ms", p.plan_seconds * 1e3},
                       {"links", plan_links(s.id)}};
@@ -223,8 +226,11 @@ nlohmann::json feasibility_json(const ThrowPlan& p, const nlohmann::json& stored
     if (!f.acceleration_ok) add("acceleration", f.peak_acceleration, f.max_acceleration, f.peak_acceleration_step);
     if (!f.torque_ok) add("torque", f.peak_torque, f.max_torque, f.peak_torque_step);
   }
+  std::sort(violations.begin(), violations.end(),
+            [](const nlohmann::json& a, const nlohmann::json& b) { return a.at("ratio").get<double>() > b.at("ratio").get<double>(); });
   return {{"feasible", p.feasible},
           {"limit_ratio", p.limit_ratio},
+          {"why", p.why},
           {"joints", stored_feasibility},
           {"violations", std::move(violations)}};
 }
@@ -234,8 +240,13 @@ nlohmann::json feasibility_json(const ThrowPlan& p, const nlohmann::json& stored
 void add_plan_routes(App& app, Router& r) {
   auto planning = std::make_shared<Planning>(app);
 
-  r.add(Method::kGet, "/api/presets/plan", "Request presets for the planner: the paper's experiment (section III)",
-        [&app](Request&) { return Response::json({{"paper", to_json(paper_preset_request(), app.model())}}); });
+  r.add(Method::kGet, "/api/presets/plan",
+        "Request presets for the planner: the paper's experiment (section III) by its method and by the executable one",
+        [&app](Request&) {
+          nlohmann::json j = nlohmann::json::object();
+          for (const std::string& name : preset_names()) j[name] = to_json(preset_request(name), app.model());
+          return Response::json(j);
+        });
 
   r.add(Method::kPost, "/api/plans", "Plan a throw (synchronous): release velocity, SRM line, IK, setup/stop phases, report",
         [&app, planning](Request& req) {
@@ -243,14 +254,20 @@ void add_plan_routes(App& app, Router& r) {
           reject_unknown_fields(body, {"preset", "request", "srm"});
           ThrowRequest base;
           const std::string preset = get_string(body, "preset", std::string());
-          if (preset == "paper") base = paper_preset_request();
-          else if (!preset.empty()) throw ApiError(422, "invalid_value", "'" + preset + "' is not a preset (paper)", "preset");
+          if (!preset.empty()) {
+            try {
+              base = preset_request(preset);
+            } catch (const InputError& e) {
+              throw ApiError(422, "invalid_value", e.rule(), "preset");
+            }
+          }
           ThrowRequest request = base;
           if (const auto it = body.find("request"); it != body.end() && !it->is_null()) {
             if (!it->is_object()) throw ApiError(400, "bad_request", "must be an object", "request");
             ThrowRequestLimits limits;
             limits.max_candidates = 5000;
             limits.max_solutions = 32;
+            limits.max_budget_ms = 5000;  // a request holds a planner (and a thread) at most this long
             try {
               request = throw_request_from_json(*it, app.model(), base, limits);
             } catch (const InputError& e) {

@@ -22,9 +22,11 @@ struct ThrowRequestLimits {
   // trajectory: both bound the work one request can ask for.
   int max_line_points = 1000;
   double min_T_r = 1e-4;  // [s]
+  double max_budget_ms = 60000.0;  // the executable search's clock
 };
 
-// Fields (all optional, `base` supplies the rest): target, release_point (null: the SRM
+// Fields (all optional, `base` supplies the rest): method ("paper" | "executable"),
+// budget_ms, pitch_band_deg [lo, hi], release_window [lo, hi], target, release_point (null: the SRM
 // mean), launch ("pitch" | "min_speed"), pitch_deg, gravity, t_e, T_r, d,
 // ik {method, gain, damping, max_iterations, tolerance, max_step}, max_candidates,
 // solutions, seed, style, entry, release_index, retarget, ball_mass, velocity_scale,

@@ -11,6 +11,7 @@
 // static joint values).
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <optional>
@@ -23,23 +24,13 @@
 #include "throwmap/release_velocity.hpp"
 #include "throwmap/sparse_reachable_map.hpp"
 #include "throwmap/srm_index.hpp"
+#include "throwmap/throw_style.hpp"
 
 namespace throwmap {
 
-// Throw styles: presets for the pitch (when the request gives none) and for where the
-// line may lie relative to the chain base (the shoulder height for the Hubo Torso),
-// z_B and y_B in the base frame. All styles throw along V_e (forward and up for a
-// positive pitch); the region decides which arm motion carries the hand along the line.
-enum class ThrowStyle {
-  kUnderhand,  // the line starts low: z_B(L_d(0)) <= -0.2 m, the hand swings forward-up
-               // from below the shoulder; pitch 45 deg (the paper's throw)
-  kOverhand,   // release above the base: z_B >= +0.15 m; pitch 30 deg
-  kSidearm,    // release near base height (|z_B| <= 0.15 m) and out to the side,
-               // more than 0.12 m lateral of the SRM mean; pitch 15 deg
-  kFree,       // no region constraint; pitch 45 deg
-};
-const char* to_string(ThrowStyle style);
-ThrowStyle throw_style_from_string(const std::string& s);  // underhand | overhand | sidearm | free
+// Throw styles are defined by motion, for any robot (throw_style.hpp): the hand's path
+// relative to the shoulder and the torso axes. Each style also presets the pitch when
+// the request gives none.
 
 enum class EntryMode {
   kStep,    // the paper: TMP to rest at L_d(0), then the line: a step in joint velocity
@@ -49,7 +40,29 @@ enum class EntryMode {
 const char* to_string(EntryMode mode);
 EntryMode entry_mode_from_string(const std::string& s);  // "step" | "moving"
 
+enum class PlanMethod {
+  kPaper,       // the published method: first valid line, step entry, release at the last
+                // point, no retargeting, the TMP under the software caps profile
+  kExecutable,  // beyond the paper: search within a time budget for the line, release point,
+                // pitch and arm redundancy with the lowest peak/limit ratio on the physical
+                // actuator model; moving entry and a torque-limited stop (the default)
+};
+const char* to_string(PlanMethod method);
+PlanMethod plan_method_from_string(const std::string& s);  // "paper" | "executable"
+
 struct ThrowRequest {
+  PlanMethod method = PlanMethod::kExecutable;
+  // Executable method: wall-clock search budget [ms]; 0 = no clock, the search ends by
+  // max_candidates or `solutions` executable lines only (then the result is a pure
+  // function of the request and seed; with a clock it depends on the machine's speed
+  // only through where the search stops, recorded in ThrowPlan::stopped_by).
+  double budget_ms = 100.0;
+  // Executable method: the launch pitch may vary within [lo, hi] [rad] (0 <= lo <= hi < pi/2);
+  // empty = the pitch alone.
+  std::optional<std::array<double, 2>> pitch_band;
+  // Executable method: release indices the search may use, [lo, hi] within 0..t_e/T_r;
+  // empty = [ceil(N/2), N - 1] (N = t_e/T_r; [N, N] when N = 1). release_index >= 0 fixes it.
+  std::optional<std::array<int, 2>> release_window;
   Vec3 p_WT = Vec3(3.0, 0.0, -1.074453);  // target: 3 m ahead on the Hubo's floor
   std::optional<Vec3> p_WR;               // release point for V_e; default the SRM mean
   LaunchMode launch = LaunchMode::kPitch;
@@ -70,7 +83,8 @@ struct ThrowRequest {
   ThrowStyle style = ThrowStyle::kUnderhand;
   VecX q_initial;             // empty: the model's zero pose
   EntryMode entry = EntryMode::kStep;
-  int release_index = -1;     // point of the line where the hand opens; -1: the last
+  int release_index = -1;     // point of the line where the hand opens; -1: the last (paper)
+                              // or searched within release_window (executable)
   // After placing L_d(0), recompute V_e from the line's actual release point and rebuild
   // the line (3 fixed-point passes), so the ball lands on the target rather than on
   // "target + (actual release - assumed release)". The paper does not (false).
@@ -85,7 +99,7 @@ struct ThrowRequest {
 };
 
 enum class PlanStatus {
-  kOk,                 // a trajectory was found (its feasibility report may still flag limits)
+  kOk,                 // a trajectory was found (`feasible` says whether it is executable)
   kReleaseImpossible,  // V_e has no solution (see release.status)
   kNoCandidate,        // max_candidates draws, none passed (see failures)
 };
@@ -103,6 +117,12 @@ enum class RejectReason {
   kSetupCollision,  // a setup command in self-collision
   kStopJointLimit,  // a joint cannot stop before its position limit
   kStopCollision,   // the stop phase collides
+  kCapability,      // the sample cannot move the hand at |V_e| along V_e within the speed limits
+  kLineSpeed,       // the solved line needs a joint faster than its no-load speed
+  kEntryTorque,     // no entry ramp within the torque limits
+  kStopTorque,      // no stop within the torque limits
+  kSetupTorque,     // the setup move exceeds the torque limits
+  kLineTorque,      // holding the line needs more than a joint's peak torque
   kCount
 };
 const char* to_string(RejectReason reason);
@@ -110,17 +130,34 @@ const char* to_string(RejectReason reason);
 enum class Phase : std::uint8_t { kSetup, kVelocity, kStop };
 const char* to_string(Phase phase);
 
+// Per joint, the commanded trajectory against the physical actuator model. The torque is
+// the inverse dynamics with the ball plus the reflected rotor inertia, J_a qdd. The
+// physical model bounds acceleration through torque, so max_acceleration (a physical
+// acceleration limit) is usually unknown (0); the software caps profile's acceleration is
+// reported apart, for the record (caps_acceleration), and never decides feasibility.
 struct JointFeasibility {
   std::string name;
   int q_index = -1;
   double peak_velocity = 0.0;      // |dq/dt| of the commands [rad/s]
   double peak_acceleration = 0.0;  // |d2q/dt2| of the commands [rad/s^2]
-  double peak_torque = 0.0;        // |inverse dynamics| with the ball [N m]
+  double peak_torque = 0.0;        // |inverse dynamics + J_a qdd| with the ball [N m]
+  double rms_torque = 0.0;         // over the whole trajectory [N m] (vs continuous_torque)
   int peak_velocity_step = -1, peak_acceleration_step = -1, peak_torque_step = -1;
   double max_velocity = 0.0, max_acceleration = 0.0, max_torque = 0.0;  // limits, 0 unknown
+  double continuous_torque = 0.0;  // for the record: a 1 s throw is far inside thermal limits
+  double caps_acceleration = 0.0;  // the software caps profile's value, 0 unknown
   bool velocity_ok = true, acceleration_ok = true, torque_ok = true;     // true when unknown
+  // peak / limit (0 when the limit is unknown); the plan's limit_ratio is their max.
+  double velocity_ratio() const { return max_velocity > 0 ? peak_velocity / max_velocity : 0.0; }
+  double acceleration_ratio() const { return max_acceleration > 0 ? peak_acceleration / max_acceleration : 0.0; }
+  double torque_ratio() const { return max_torque > 0 ? peak_torque / max_torque : 0.0; }
+  double ratio() const { return std::max({velocity_ratio(), acceleration_ratio(), torque_ratio()}); }
   bool ok() const { return velocity_ok && acceleration_ok && torque_ok; }
 };
+
+// The one definition of executable: every ratio <= 1 (+1e-9).
+double limit_ratio(const std::vector<JointFeasibility>& report);
+bool within_limits(const std::vector<JointFeasibility>& report);
 
 struct ThrowPlan {
   PlanStatus status = PlanStatus::kNoCandidate;
@@ -142,9 +179,19 @@ struct ThrowPlan {
   std::array<int, static_cast<std::size_t>(RejectReason::kCount)> rejected{};
   int ik_iterations = 0;               // summed over the winning line
   int solutions_found = 0;             // valid lines evaluated
-  // max over the chain's joints of peak velocity / limit and peak torque / limit (the
-  // selection score; accelerations are left out: the step entry dominates them).
+  // max over the chain's joints of the peak / limit ratios (velocity, torque, and
+  // acceleration where the physical model has a limit): the selection score; feasible
+  // is limit_ratio <= 1 (one definition: limit_ratio() / within_limits() above).
   double limit_ratio = 0.0;
+  std::string stopped_by;               // executable search: "budget" | "candidates" | "solutions"
+  // Why the plan is not executable, in plain words, with the capability bound where it
+  // applies; empty when feasible.
+  std::string why;
+  // The velocity capability of the search (executable method): the largest hand speed
+  // along V_e over the samples tried, and how many of them reached |V_e|.
+  double capability_best = 0.0;
+  int capability_tried = 0, capability_reached = 0;
+  double line_ms = 0.0, setup_seconds = 0.0;  // setup + velocity phase duration [s]
   // Commanded trajectory at T_r: time, full q, phase. Row release_step is L_d(release_index).
   std::vector<double> t;
   std::vector<VecX> q;
@@ -188,11 +235,19 @@ class ThrowPlanner {
 // The paper's experiment (section III) for the Hubo right arm: target 3 m ahead on the
 // floor, release for V_e at the paper's SRM mean (x 0, y -0.2145 = the right shoulder's
 // Fig. 2 slice, 0.8 m above the floor), pitch 45 deg, t_e 0.1 s, T_r 0.01 s, underhand,
-// the paper's step entry, no retargeting.
+// the paper's method (step entry, release at the last point, no retargeting).
 ThrowRequest paper_preset_request();
+// The same target, pitch, t_e and T_r with the executable method.
+ThrowRequest paper_executable_preset_request();
+// "paper" | "paper-executable"; InputError naming `field` otherwise.
+ThrowRequest preset_request(const std::string& name, const std::string& field = "preset");
+std::vector<std::string> preset_names();
 
 // Re-derives the feasibility report of a trajectory (commands at T_r, the ball on the
 // chain point up to release_step). Used by the planner; public for tests and tools.
+// Velocities are backward differences, accelerations second differences, torques the
+// inverse dynamics at (q_k, central difference, second difference) + J_a qdd; the
+// trajectory starts and ends at rest (q_{-1} = q_0, q_M = q_{M-1}).
 std::vector<JointFeasibility> trajectory_feasibility(const Model& model, const Chain& chain,
                                                      const std::vector<VecX>& q, double T_r, int release_step,
                                                      double ball_mass, double gravity, const ActuatorLimits& limits);

@@ -1,0 +1,388 @@
+// The executable method (beyond the paper): a search within a time budget for the throw
+// whose commanded trajectory has the lowest peak/limit ratio on the physical actuator
+// model. A candidate is an SRM sample, a release index r in the window and a pitch in the
+// band; the line runs through the sample at its middle point m:
+// L_d(n) = p_s + (n - m) T_r V_e. It is pruned by the sample's velocity capability along V_e (an LP), its
+// line solved with the arm's redundancy keeping joint speeds low (line_tracking.hpp),
+// every pose checked for self-collision, then entered by a torque-limited ramp, stopped
+// by another, and reached from the initial pose by a TMP whose accelerations come from
+// the torque limits.
+#include <algorithm>
+#include <cmath>
+
+#include "throw_planner_detail.hpp"
+#include "throwmap/error.hpp"
+#include "throwmap/inverse_dynamics.hpp"
+#include "throwmap/joint_ramp.hpp"
+#include "throwmap/line_tracking.hpp"
+#include "throwmap/random.hpp"
+#include "throwmap/trapezoidal_profile.hpp"
+#include "throwmap/velocity_capability.hpp"
+
+namespace throwmap {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+// A line holds V_e for t_e while the pose moves |V_e| t_e: the speed the pose can give
+// along V_e falls off away from the sample (on the Hubo by 10-25 % over +-0.25 m), so
+// lines are tried only from samples with this much capability to spare.
+constexpr double kCapabilityMargin = 1.3;
+constexpr int kMaxRampSteps = 40;  // 0.4 s at T_r = 10 ms: far longer than any torque-feasible ramp needs
+
+std::size_t uz(int i) { return static_cast<std::size_t>(i); }
+
+// The release window of the request (see ThrowRequest::release_window).
+std::array<int, 2> release_window(const ThrowRequest& r, int N) {
+  if (r.release_index >= 0) return {r.release_index, r.release_index};
+  if (r.release_window) return *r.release_window;
+  if (N == 1) return {1, 1};
+  return {(N + 1) / 2, N - 1};
+}
+
+struct Candidate {
+  ThrowPlan plan;  // status kOk, commands and report filled
+  double score = 0.0;
+};
+
+}  // namespace
+
+void ThrowPlanner::Impl::plan_executable(ThrowPlan& out, int N, Clock::time_point t0) {
+  ThrowRequest& r = out.request;
+  const auto window = release_window(r, N);
+  const auto nc = static_cast<Eigen::Index>(chain_q.size());
+  const Chain& chain = binding.chain;
+  VecX v_max(nc), tau_max(nc), armature_c(nc);
+  const VecX armature = limits.armature();
+  for (Eigen::Index k = 0; k < nc; ++k) {
+    const int qi = chain_q[uz(static_cast<int>(k))];
+    v_max[k] = limits.max_velocity[qi];
+    tau_max[k] = limits.max_torque[qi];
+    armature_c[k] = armature[qi];
+  }
+  const PointMass ball{chain.tip_link, chain.p_TP, r.ball_mass};
+  const auto deadline = t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double, std::milli>(r.budget_ms));
+  const bool clocked = r.budget_ms > 0;
+
+  // The nominal release (for the style pool and the report when nothing is found).
+  ReleaseRequest rr;
+  rr.p_WT = r.p_WT;
+  rr.p_WR = *r.p_WR;
+  rr.mode = r.launch;
+  rr.pitch = *r.pitch;
+  rr.gravity = r.gravity;
+  out.release = solve_release_velocity(rr);
+  if (!out.release.ok()) {
+    out.status = PlanStatus::kReleaseImpossible;
+    out.why = "no launch at this pitch reaches the target from the release point";
+    return;
+  }
+  std::vector<std::uint32_t> pool;
+  for (std::size_t k = 0; k < map.size(); ++k)
+    if (matches_style(r.style, arm, X_WB * map.point(k).cast<double>(), out.release.V_W))
+      pool.push_back(static_cast<std::uint32_t>(k));
+  out.style_pool = pool.size();
+
+  VelocityCapability capability(static_cast<int>(nc));
+  LineTrackingOptions line_options;
+  auto reject = [&](RejectReason why) { ++out.rejected[static_cast<std::size_t>(why)]; };
+  std::optional<Candidate> best;
+  int executable = 0;
+  out.stopped_by = "candidates";
+
+  for (int i = 0; i < r.max_candidates && !pool.empty(); ++i) {
+    if (clocked && Clock::now() > deadline) {
+      out.stopped_by = "budget";
+      break;
+    }
+    out.candidates_tried = i + 1;
+    SampleRng rng(r.seed, static_cast<std::uint64_t>(i));
+    const std::uint32_t s =
+        pool[std::min(pool.size() - 1, static_cast<std::size_t>(rng.uniform01() * static_cast<double>(pool.size())))];
+    const int rel = window[0] + std::min(window[1] - window[0], static_cast<int>(rng.uniform01() * (window[1] - window[0] + 1)));
+    double pitch = *r.pitch;
+    if (r.pitch_band && i > 0) pitch = rng.uniform((*r.pitch_band)[0], (*r.pitch_band)[1]);
+
+    // The sample anchors line point m, drawn in 0..N: capable poses lie near the edge of
+    // the workspace (the arm stretched), where the line must end rather than pass through;
+    // V_e from the release point L_d(rel) = p_s + (rel - m) T_r V_e by fixed-point passes.
+    const int anchor = std::min(N, static_cast<int>(rng.uniform01() * (N + 1)));
+    const VecX q_s = srm_configuration(binding, map.joints(s));
+    const Vec3 p_s = X_WB * map.point(s).cast<double>();
+    ReleaseRequest here = rr;
+    here.pitch = pitch;
+    here.p_WR = p_s;
+    ReleaseVelocity V = solve_release_velocity(here);
+    for (int pass = 0; pass < 3 && V.ok(); ++pass) {
+      here.p_WR = p_s + (rel - anchor) * r.T_r * V.V_W;
+      V = solve_release_velocity(here);
+    }
+    if (!V.ok()) {
+      reject(RejectReason::kStyleRegion);
+      continue;
+    }
+    if (!matches_style(r.style, arm, here.p_WR, V.V_W)) {
+      reject(RejectReason::kStyleRegion);
+      continue;
+    }
+    // Velocity capability along V_e at the release pose (an LP): a necessary condition.
+    update_kinematics(model, q_s, kin);
+    const CapabilityResult cap = capability.solve(point_jacobian(model, chain, kin), v_max, V.V_W);
+    ++out.capability_tried;
+    out.capability_best = std::max(out.capability_best, cap.speed);
+    if (!(cap.speed >= kCapabilityMargin * V.speed)) {
+      reject(RejectReason::kCapability);
+      continue;
+    }
+    ++out.capability_reached;
+    // Eq (7) through the sample at n = anchor. Eq (9) (every point within d of a sample) is
+    // the paper's proxy for reachability; here the line's IK proves it point by point.
+    std::vector<Vec3> line_W(uz(N) + 1);
+    for (int n = 0; n <= N; ++n) line_W[uz(n)] = p_s + (n - anchor) * r.T_r * V.V_W;
+    const LineTrackingResult line = track_line(model, chain, line_W, anchor, q_s, v_max, r.T_r, line_options, kin);
+    if (!line.ok()) {
+      reject(line.status == LineTrackingStatus::kJointLimit ? RejectReason::kJointLimit : RejectReason::kIkFailed);
+      continue;
+    }
+    if (line.max_velocity_ratio > 1.0) {
+      reject(RejectReason::kLineSpeed);
+      continue;
+    }
+    bool free = true;
+    for (const VecX& q : line.q) free = free && world.is_free(q, scratch);
+    if (!free) {
+      reject(RejectReason::kCollision);
+      continue;
+    }
+    // Torque along the line alone (its interior points, where both neighbours are known).
+    if (N >= 2 && detail::torque_ratio_window(model, chain_q, ball, line.q, 1, N, r.T_r, rel, r.gravity, limits, kin) > 1.0) {
+      reject(RejectReason::kLineTorque);
+      continue;
+    }
+
+    // Entry: the shortest ramp within the torque limits (and the joint limits), then
+    // collision-checked; the hand's speed along V_e stays at or below |V_e| before t_e.
+    const VecX c0 = chain_part(line.q.front()), c1 = chain_part(line.q[1]);
+    const VecX cN = chain_part(line.q.back()), cN1 = chain_part(line.q[uz(N) - 1]);
+    const VecX qd0 = (c1 - c0) / r.T_r, qdN = (cN - cN1) / r.T_r;
+    std::vector<VecX> entry_q;
+    RejectReason entry_fail = RejectReason::kEntryTorque;
+    for (int K = 1; K <= kMaxRampSteps && entry_q.empty(); ++K) {
+      std::vector<VecX> trial;
+      for (const VecX& c : entry_ramp(c0, qd0, K, r.T_r)) trial.push_back(with_chain(line.q.front(), c));
+      bool limits_ok = true;
+      for (const VecX& q : trial) limits_ok = limits_ok && model.within_limits(q, 1e-9);
+      if (!limits_ok) {
+        entry_fail = RejectReason::kSetupJointLimit;
+        break;  // longer ramps reach further back
+      }
+      std::vector<VecX> probe = trial;
+      probe.insert(probe.end(), line.q.begin(), line.q.begin() + std::min<int>(3, N + 1));
+      // Commands 0..K of probe: the ramp (at rest before its first) and L_d(0).
+      if (detail::torque_ratio_window(model, chain_q, ball, probe, 0, K + 1, r.T_r, K + rel, r.gravity, limits, kin) <= 1.0)
+        entry_q = std::move(trial);
+    }
+    if (entry_q.empty()) {
+      reject(entry_fail);
+      continue;
+    }
+    {
+      // The paper's condition: before t_e the speed along V_e does not exceed |V_e|.
+      const Vec3 u = V.V_W.normalized();
+      Vec3 prev = Vec3::Zero();
+      bool first = true, slow = true;
+      for (const VecX& q : entry_q) {
+        forward_kinematics(model, q, kin);
+        const Vec3 p = chain_point(chain, kin);
+        if (!first && (p - prev).dot(u) / r.T_r > V.speed * (1 + 1e-3)) slow = false;
+        prev = p;
+        first = false;
+      }
+      bool entry_free = slow;
+      for (const VecX& q : entry_q) entry_free = entry_free && world.is_free(q, scratch);
+      if (!entry_free) {
+        reject(slow ? RejectReason::kSetupCollision : RejectReason::kEntryTorque);
+        continue;
+      }
+    }
+    // Stop: the shortest ramp to rest within the torque and joint limits, collision-checked.
+    std::vector<VecX> stop_q;
+    RejectReason stop_fail = RejectReason::kStopTorque;
+    for (int K = 1; K <= kMaxRampSteps && stop_q.empty(); ++K) {
+      std::vector<VecX> trial;
+      for (const VecX& c : stop_ramp(cN, qdN, K, r.T_r)) trial.push_back(with_chain(line.q.back(), c));
+      bool limits_ok = true;
+      for (const VecX& q : trial) limits_ok = limits_ok && model.within_limits(q, 1e-9);
+      if (!limits_ok) {
+        stop_fail = RejectReason::kStopJointLimit;
+        continue;  // a longer ramp travels further: keep looking only while torque fails
+      }
+      std::vector<VecX> probe(line.q.end() - std::min<int>(3, N + 1), line.q.end());
+      const int k0 = static_cast<int>(probe.size()) - 1;
+      probe.insert(probe.end(), trial.begin(), trial.end());
+      if (detail::torque_ratio_window(model, chain_q, ball, probe, k0, static_cast<int>(probe.size()), r.T_r, -1, r.gravity,
+                                      limits, kin) <= 1.0)
+        stop_q = std::move(trial);
+      else
+        stop_fail = RejectReason::kStopTorque;
+    }
+    if (stop_q.empty()) {
+      reject(stop_fail);
+      continue;
+    }
+    bool stop_free = true;
+    for (const VecX& q : stop_q) stop_free = stop_free && world.is_free(q, scratch);
+    if (!stop_free) {
+      reject(RejectReason::kStopCollision);
+      continue;
+    }
+
+    // Setup: the TMP from the initial pose (at rest) to the ramp's first command (at
+    // rest), speeds within 90 % of the no-load speeds, accelerations from the torque
+    // headroom over the arm's inertia plus the rotor's, verified by inverse dynamics
+    // and halved until the torques fit.
+    const VecX c_init = chain_part(r.q_initial), c_start = chain_part(entry_q.front());
+    VecX a_max(nc);
+    {
+      DynamicsOptions dyn;
+      dyn.gravity = r.gravity;
+      dyn.payload = ball;
+      VecX g_abs = VecX::Zero(model.nq()), I_max = VecX::Zero(model.nq());
+      for (const VecX* q : {&r.q_initial, &entry_q.front()}) {
+        g_abs = g_abs.cwiseMax(gravity_torques(model, *q, dyn, kin).cwiseAbs());
+        DynamicsOptions no_g = dyn;
+        no_g.gravity = 0.0;
+        for (int qi : chain_q) {
+          VecX e = VecX::Zero(model.nq());
+          e[qi] = 1.0;
+          I_max[qi] = std::max(I_max[qi], inverse_dynamics(model, *q, VecX::Zero(model.nq()), e, no_g, kin)[qi]);
+        }
+      }
+      for (Eigen::Index k = 0; k < nc; ++k) {
+        const int qi = chain_q[uz(static_cast<int>(k))];
+        const double headroom = std::max(0.1 * tau_max[k], 0.8 * tau_max[k] - g_abs[qi]);
+        a_max[k] = headroom / (I_max[qi] + armature_c[k]);
+      }
+    }
+    TmpOptions tmp;
+    tmp.period = r.T_r;
+    tmp.synchronize = true;
+    tmp.max_steps = 20000;
+    std::vector<VecX> setup_q;
+    bool setup_ok = false;
+    RejectReason setup_fail = RejectReason::kSetupTorque;
+    for (int attempt = 0; attempt < 5 && !setup_ok; ++attempt, a_max *= 0.5) {
+      const TmpTrajectory setup = plan_tmp(c_init, VecX::Zero(nc), c_start, 0.9 * v_max, a_max, tmp);
+      if (setup.status != TmpStatus::kArrived) {
+        setup_fail = RejectReason::kSetupNotArrived;
+        break;
+      }
+      setup_q.clear();
+      for (std::size_t k = 0; k + 1 < setup.q.size(); ++k) setup_q.push_back(with_chain(r.q_initial, setup.q[k]));
+      std::vector<VecX> probe = setup_q;
+      probe.push_back(entry_q.front());
+      if (detail::torque_ratio_window(model, chain_q, ball, probe, 0, static_cast<int>(probe.size()), r.T_r,
+                                      static_cast<int>(probe.size()), r.gravity, limits, kin) <= 1.0)
+        setup_ok = true;
+    }
+    if (!setup_ok) {
+      reject(setup_fail);
+      continue;
+    }
+    bool setup_free = true;
+    for (std::size_t k = 1; k < setup_q.size() && setup_free; ++k) {
+      if (!model.within_limits(setup_q[k], 1e-9)) {
+        reject(RejectReason::kSetupJointLimit);
+        setup_free = false;
+      } else if (!world.is_free(setup_q[k], scratch)) {
+        reject(RejectReason::kSetupCollision);
+        setup_free = false;
+      }
+    }
+    if (!setup_free) continue;
+
+    // Assemble and judge the whole trajectory with the one feasibility report.
+    Candidate c;
+    ThrowPlan& p = c.plan;
+    p.status = PlanStatus::kOk;
+    p.candidate = i;
+    p.srm_sample = s;
+    p.release = V;
+    p.line_W = line_W;
+    p.line_q = line.q;
+    p.line_residual = line.residual;
+    p.p_WR_actual = line_W[uz(rel)];
+    auto push = [&](const VecX& q, Phase ph) {
+      p.t.push_back(static_cast<double>(p.q.size()) * r.T_r);
+      p.q.push_back(q);
+      p.phase.push_back(ph);
+    };
+    for (const VecX& q : setup_q) push(q, Phase::kSetup);
+    for (const VecX& q : entry_q) push(q, Phase::kSetup);
+    p.line_start_step = static_cast<int>(p.q.size());
+    for (const VecX& q : line.q) push(q, Phase::kVelocity);
+    p.release_step = p.line_start_step + rel;
+    for (const VecX& q : stop_q) push(q, Phase::kStop);
+    p.feasibility = trajectory_feasibility(model, chain, p.q, r.T_r, p.release_step, r.ball_mass, r.gravity, limits);
+    c.score = limit_ratio(p.feasibility);
+    ++out.solutions_found;
+    if (c.score <= 1.0 + 1e-9) ++executable;
+    if (!best || c.score < best->score) {
+      best = std::move(c);
+      best->plan.request.release_index = rel;
+      best->plan.request.pitch = pitch;
+    }
+    if (executable >= r.solutions) {
+      out.stopped_by = "solutions";
+      break;
+    }
+  }
+
+  if (!best) {
+    out.status = PlanStatus::kNoCandidate;
+    // Why, backed by the capability bound where it decides.
+    if (out.capability_tried > 0 && out.capability_reached == 0) {
+      const double range = ballistic_range(out.capability_best, *r.pitch, r.p_WT.z() - r.p_WR->z(), r.gravity);
+      out.why = "no SRM pose tried (" + std::to_string(out.capability_tried) + ") reaches " +
+                std::to_string(out.release.speed).substr(0, 5) + " m/s along V_e within the joint speed limits (best " +
+                std::to_string(out.capability_best).substr(0, 5) + " m/s); at that speed and pitch the farthest target " +
+                "in this direction lies about " + std::to_string(range).substr(0, 4) + " m from the release point";
+    } else if (pool.empty()) {
+      out.why = "no SRM sample fits the " + std::string(to_string(r.style)) + " style for this release direction";
+    } else {
+      int worst = 0;
+      for (std::size_t k = 1; k < out.rejected.size(); ++k)
+        if (out.rejected[k] > out.rejected[static_cast<std::size_t>(worst)]) worst = static_cast<int>(k);
+      out.why = "no candidate passed within the " + out.stopped_by + " limit; most were rejected for " +
+                std::string(to_string(static_cast<RejectReason>(worst)));
+    }
+    return;
+  }
+  ThrowPlan& b = best->plan;
+  out.status = PlanStatus::kOk;
+  out.request.release_index = b.request.release_index;
+  out.request.pitch = b.request.pitch;
+  out.candidate = b.candidate;
+  out.srm_sample = b.srm_sample;
+  out.release = b.release;
+  out.line_W = std::move(b.line_W);
+  out.line_q = std::move(b.line_q);
+  out.line_residual = std::move(b.line_residual);
+  out.p_WR_actual = b.p_WR_actual;
+  out.t = std::move(b.t);
+  out.q = std::move(b.q);
+  out.phase = std::move(b.phase);
+  out.line_start_step = b.line_start_step;
+  out.release_step = b.release_step;
+  out.feasibility = std::move(b.feasibility);
+  if (!within_limits(out.feasibility)) {
+    const JointFeasibility* w = &out.feasibility.front();
+    for (const JointFeasibility& f : out.feasibility)
+      if (f.ratio() > w->ratio()) w = &f;
+    out.why = "the best line found exceeds " + w->name + "'s " +
+              (w->torque_ratio() >= w->velocity_ratio() ? "peak torque" : "no-load speed") + " by a factor " +
+              std::to_string(w->ratio()).substr(0, 4);
+  }
+}
+
+}  // namespace throwmap
