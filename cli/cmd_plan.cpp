@@ -76,7 +76,8 @@ void run_plan(const PlanCliOptions& o, const GlobalOptions& global) {
   ThrowPlanner planner(world, map, index, default_actuator_limits(model));
   const ThrowPlan plan = planner.plan(request);
   write_output(o.out, to_json(plan, model).dump(2));
-  if (!o.csv.empty()) write_output(o.csv, trajectory_csv(plan));
+  if (!o.csv.empty()) write_output(o.csv, trajectory_csv(plan), "--csv");
+  if (plan.status != PlanStatus::kOk) report_failed_outcome(std::string("plan status ") + to_string(plan.status));
 }
 
 }  // namespace

@@ -142,15 +142,15 @@ void run(const SimulateArgs& a, const GlobalOptions& global) {
     j["monte_carlo"]["tracking_noise_rad"] = mc.tracking_noise_rad;
   }
   write_output(a.out, j.dump(2));
-  if (!a.csv.empty()) {
-    std::ofstream csv(a.csv, std::ios::binary);
-    if (!csv) throw InputError("--csv", "cannot open '" + a.csv + "' for writing");
-    csv << time_series_csv(r);
-  }
+  if (!a.csv.empty()) write_output(a.csv, time_series_csv(r), "--csv");
   std::cerr << "simulate: " << to_string(r.status) << (r.message.empty() ? "" : " (" + r.message + ")");
   if (r.landed) std::cerr << ", landed at (" << r.landing_p_W.x() << ", " << r.landing_p_W.y() << ")";
   if (r.landed && tr.target_W.allFinite()) std::cerr << ", " << r.landing_error << " m from the target";
   std::cerr << ", " << r.torque_events.size() << " torque events, " << r.real_time_factor << "x real time\n";
+  // Failed: the run went non-finite or diverged, or a released ball did not land.
+  if (r.status == SimulationStatus::kNonFiniteState || r.status == SimulationStatus::kDiverged ||
+      (tr.release_index >= 0 && !r.landed))
+    report_failed_outcome(std::string("simulation status ") + to_string(r.status));
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 // Subcommand registration for the `throwmap` CLI. Each cmd_*.cpp adds one group.
-// Handlers throw throwmap::InputError for bad input (message + exit code 2);
-// anything else escaping a handler is a bug (exit code 70).
+// Handlers throw throwmap::InputError for bad input (message + exit code 2), call
+// report_failed_outcome() for a job that ran and failed (exit code 1); anything else
+// escaping a handler is a bug (exit code 70). main.cpp maps them, documented in --help.
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -28,7 +29,13 @@ void register_simulate_command(CLI::App& app, GlobalOptions& global);
 void register_plan_command(CLI::App& app, GlobalOptions& global);
 void register_render_command(CLI::App& app, GlobalOptions& global);
 
-// Writes `text` to `path`, or to stdout when path is empty or "-".
-void write_output(const std::string& path, const std::string& text);
+// Writes `text` to `path` atomically (tmp + fsync + rename), or to stdout when path is empty
+// or "-". `field` names the flag in the error (a FileWriteError: exit code 2).
+void write_output(const std::string& path, const std::string& text, const std::string& field = "--out");
+
+// The command ran but its job failed (a plan that found nothing, a ball that did not land):
+// the output is still written, `why` goes to stderr, and the process exits 1.
+void report_failed_outcome(const std::string& why);
+bool job_failed_reported();
 
 }  // namespace throwmap::cli

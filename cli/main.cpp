@@ -1,10 +1,12 @@
 // throwmap: plan and simulate collision-free throws. See `throwmap --help`.
+#include <cerrno>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
 #include <thread>
 
 #include "commands.hpp"
+#include "throwmap/atomic_file.hpp"
 #include "throwmap/error.hpp"
 #include "throwmap/model_loader.hpp"
 #include "throwmap/server/serve_command.hpp"
@@ -17,18 +19,61 @@ const Model& load_selected_model(const GlobalOptions& global) {
   return model;
 }
 
-void write_output(const std::string& path, const std::string& text) {
+void write_output(const std::string& path, const std::string& text, const std::string& field) {
   if (path.empty() || path == "-") {
     std::cout << text;
     if (!text.empty() && text.back() != '\n') std::cout << '\n';
+    std::cout.flush();
+    if (!std::cout) throw FileWriteError(field, "stdout", "cannot write to", errno);
     return;
   }
-  std::ofstream out(path, std::ios::binary);
-  if (!out) throw InputError("--out", "cannot open '" + path + "' for writing");
-  out << text;
-  if (!out) throw InputError("--out", "failed writing '" + path + "'");
+  // Atomic: an interrupted or failed write leaves the old file (or none), never a torn one.
+  write_file_atomic(path, text, field);
 }
 
+namespace {
+bool job_failed = false;
+}  // namespace
+
+void report_failed_outcome(const std::string& why) {
+  job_failed = true;
+  std::cerr << "throwmap: job failed: " << why << "\n";
+}
+bool job_failed_reported() { return job_failed; }
+
+}  // namespace throwmap::cli
+
+namespace {
+
+// The documented exit codes (`throwmap --help`, README).
+constexpr int kExitOk = 0;
+constexpr int kExitJobFailed = 1;
+constexpr int kExitUsage = 2;
+constexpr int kExitInternal = 70;  // EX_SOFTWARE
+
+constexpr const char* kExitCodeHelp =
+    "Exit codes: 0 success; 1 the job ran but failed (a plan with status other than ok, a simulation\n"
+    "whose ball did not land or whose run went non-finite); 2 usage error or bad input (unknown or\n"
+    "misplaced option, value out of range, missing required option, unreadable or malformed input,\n"
+    "unwritable output); 69 rendering unavailable (no EGL / gnuplot / ffmpeg); 70 internal error.\n"
+    "Global options (--model, --threads) go before the subcommand: throwmap --threads 2 plan ...";
+
+// Every CLI11 parse error is a usage error (CLI11's own codes are 100+); help and version are
+// successes. A global option after the subcommand lands here too, so say where it goes.
+int usage_exit(const CLI::App& app, const CLI::ParseError& e) {
+  if (e.get_exit_code() == static_cast<int>(CLI::ExitCodes::Success)) return app.exit(e);
+  // CLI::RuntimeError carries a deliberate exit code (throwmap serve's).
+  if (dynamic_cast<const CLI::RuntimeError*>(&e) != nullptr) return e.get_exit_code();
+  std::cerr << "throwmap: usage error: " << e.what() << "\n";
+  const std::string what = e.what();
+  if (dynamic_cast<const CLI::ExtrasError*>(&e) != nullptr &&
+      (what.find("--threads") != std::string::npos || what.find("--model") != std::string::npos))
+    std::cerr << "throwmap: --model and --threads go before the subcommand, e.g. throwmap --threads 2 plan ...\n";
+  std::cerr << "Run with --help for more information.\n";
+  return kExitUsage;
+}
+
+}  // namespace
 }  // namespace throwmap::cli
 
 int main(int argc, char** argv) {
@@ -46,16 +91,20 @@ int main(int argc, char** argv) {
   cli::register_simulate_command(app, global);
   cli::register_render_command(app, global);
   cli::register_serve_command(app, global);
+  app.footer(kExitCodeHelp);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    return usage_exit(app, e);
   } catch (const InputError& e) {
     std::cerr << "throwmap: error: " << e.what() << "\n";
-    return 2;
+    return kExitUsage;
   } catch (const std::exception& e) {
     std::cerr << "throwmap: internal error: " << e.what() << "\n";
-    return 70;
+    return kExitInternal;
+  } catch (...) {
+    std::cerr << "throwmap: internal error: unknown exception\n";
+    return kExitInternal;
   }
-  return 0;
+  return cli::job_failed_reported() ? kExitJobFailed : kExitOk;
 }

@@ -6,6 +6,7 @@
 #include <numeric>
 #include <nlohmann/json.hpp>
 
+#include "throwmap/atomic_file.hpp"
 #include "throwmap/error.hpp"
 
 namespace throwmap {
@@ -133,11 +134,8 @@ std::string acm_to_json(const AllowedCollisionMatrix& acm, const Model& model) {
 }
 
 void save_acm(const AllowedCollisionMatrix& acm, const Model& model, const std::filesystem::path& path) {
-  const std::string text = acm_to_json(acm, model);
-  std::ofstream file(path, std::ios::binary);
-  if (!file) throw InputError("acm", "cannot open '" + path.string() + "' for writing");
-  file << text << '\n';
-  if (!file) throw InputError("acm", "failed writing '" + path.string() + "'");
+  // Atomic: the server loads this file at start and a torn one would make it fall back.
+  write_file_atomic(path, acm_to_json(acm, model) + '\n', "acm");
 }
 
 AllowedCollisionMatrix load_acm(const Model& model, const std::filesystem::path& path, std::uint64_t expect_hash) {

@@ -12,11 +12,11 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
 
 #include "collision_world_impl.hpp"
+#include "throwmap/atomic_file.hpp"
 #include "throwmap/error.hpp"
 
 namespace throwmap {
@@ -1049,10 +1049,7 @@ std::string proxies_json(const CollisionWorld& world) {
 }
 
 void write_proxies_json(const CollisionWorld& world, const std::filesystem::path& path) {
-  std::ofstream out(path, std::ios::binary);
-  if (!out) throw InputError("proxies", "cannot open '" + path.string() + "' for writing");
-  out << proxies_json(world) << '\n';
-  if (!out) throw InputError("proxies", "failed writing '" + path.string() + "'");
+  write_file_atomic(path, proxies_json(world) + '\n', "proxies");
 }
 
 }  // namespace throwmap

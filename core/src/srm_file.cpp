@@ -1,8 +1,5 @@
 #include "throwmap/srm_file.hpp"
 
-#include <unistd.h>
-
-#include <atomic>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -10,6 +7,7 @@
 #include <memory>
 
 #include "srm_detail.hpp"
+#include "throwmap/atomic_file.hpp"
 #include "throwmap/error.hpp"
 
 namespace throwmap {
@@ -239,8 +237,6 @@ void check_map(const SparseReachableMap& map) {
 
 std::string describe(const std::filesystem::path& path) { return "SRM file '" + path.string() + "'"; }
 
-std::atomic<unsigned> temp_counter{0};
-
 }  // namespace
 
 std::string serialize_srm(const SparseReachableMap& map) {
@@ -352,36 +348,15 @@ void save_srm(const SparseReachableMap& map, const std::filesystem::path& path) 
   sum.update(map.q_active.data(), map.q_active.size() * sizeof(float));
   const std::uint64_t psum = sum.final();
 
-  // Same directory, so the rename is atomic; readers see the old file or the new one.
-  const std::filesystem::path dir = path.has_parent_path() ? path.parent_path() : std::filesystem::path(".");
-  std::string tmp_name = path.filename().string();
-  tmp_name.insert(tmp_name.begin(), '.');
-  tmp_name.append(".tmp-").append(std::to_string(::getpid())).append("-").append(std::to_string(temp_counter++));
-  const std::filesystem::path tmp = dir / tmp_name;
-  bool ok = false;
-  {
-    File f(std::fopen(tmp.c_str(), "wb"));
-    if (!f) throw InputError(what, std::string("cannot create '") + tmp.string() + "': " + std::strerror(errno));
-    ok = std::fwrite(prefix.data(), 1, prefix.size(), f.get()) == prefix.size() &&
-         std::fwrite(header.data(), 1, header.size(), f.get()) == header.size() &&
-         std::fwrite(&hsum, 8, 1, f.get()) == 1 &&
-         std::fwrite(map.p_BE.data(), sizeof(float), map.p_BE.size(), f.get()) == map.p_BE.size() &&
-         std::fwrite(map.q_active.data(), sizeof(float), map.q_active.size(), f.get()) == map.q_active.size() &&
-         std::fwrite(&psum, 8, 1, f.get()) == 1 && std::fflush(f.get()) == 0 && ::fsync(::fileno(f.get())) == 0;
-    if (std::fclose(f.release()) != 0) ok = false;
-  }
-  std::error_code ec;
-  if (!ok) {
-    const std::string err = std::strerror(errno);
-    std::filesystem::remove(tmp, ec);
-    throw InputError(what, "write failed: " + err);
-  }
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    const std::string err = ec.message();
-    std::filesystem::remove(tmp, ec);
-    throw InputError(what, "cannot rename the temporary file into place: " + err);
-  }
+  // Readers see the old file or the complete new one (tmp + fsync + rename).
+  AtomicFile file(path, what);
+  file.write(prefix);
+  file.write(header);
+  file.write(&hsum, sizeof hsum);
+  file.write(map.p_BE.data(), map.p_BE.size() * sizeof(float));
+  file.write(map.q_active.data(), map.q_active.size() * sizeof(float));
+  file.write(&psum, sizeof psum);
+  file.commit();
 }
 
 }  // namespace throwmap

@@ -13,6 +13,7 @@
 #include <numbers>
 #include <sstream>
 
+#include "throwmap/atomic_file.hpp"
 #include "throwmap/error.hpp"
 #include "throwmap/kinematics.hpp"
 
@@ -188,6 +189,7 @@ std::string fig6_png(const SimulationTrack& sim, const std::string& joint, int w
       for (const auto* s : {&j->q_cmd, &j->q, &j->qd_cmd, &j->qd, &j->qdd_cmd, &j->qdd}) put((*s)[i]);
       data << '\n';
     }
+    if (!data.flush()) throw std::runtime_error("cannot write the gnuplot data in " + dir.path().string());
   }
   const std::filesystem::path png = dir.path() / "fig6.png";
   {
@@ -207,6 +209,7 @@ std::string fig6_png(const SimulationTrack& sim, const std::string& joint, int w
          << " with lines lw 1.5 lc rgb '#1f77b4' title 'measured'\n";
     }
     gp << "unset multiplot\n";
+    if (!gp.flush()) throw std::runtime_error("cannot write the gnuplot script in " + dir.path().string());
   }
   run_tool({"gnuplot", (dir.path() / "fig6.gp").string()}, dir.path() / "gnuplot.log");
   return read_bytes(png);
@@ -250,7 +253,7 @@ AnimationResult export_animation(Renderer& renderer, const SceneSources& src, co
   auto finish = [&] {
     if (!pending.valid()) return;
     const std::string png = encode_png(pending.get());
-    std::ofstream(pending_path, std::ios::binary) << png;
+    write_file_atomic(pending_path, png, "frames");
     result.files.push_back(pending_path);
   };
   for (int f = 0; f < frames; ++f) {
@@ -295,8 +298,17 @@ AnimationResult export_animation(Renderer& renderer, const SceneSources& src, co
     } else {
       throw InputError("--video", "must end in .gif or .mp4");
     }
-    argv.push_back(o.video.string());
-    run_tool(argv, o.frames_dir / "ffmpeg.log");
+    // ffmpeg writes a temporary file next to the video; it replaces the video only when complete.
+    const std::filesystem::path partial = temporary_path_for(o.video);
+    argv.push_back(partial.string());
+    try {
+      run_tool(argv, o.frames_dir / "ffmpeg.log");
+    } catch (...) {
+      std::error_code ec;
+      std::filesystem::remove(partial, ec);
+      throw;
+    }
+    commit_written_file(partial, o.video, "--video");
     result.files.push_back(o.video);
   }
   return result;

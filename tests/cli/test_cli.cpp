@@ -1,0 +1,379 @@
+// The real `throwmap` binary: exit codes (0 ok, 1 failed job, 2 usage / bad input, 70
+// internal error), its outputs, bad input of every kind, and atomic output files.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "cli_runner.hpp"
+
+namespace throwmap::test {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+fs::path scratch(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("throwmap_cli_test_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+void put(const fs::path& p, const std::string& text) { std::ofstream(p, std::ios::binary) << text; }
+
+// Hidden temporaries (".name.tmp-...") left in `dir`.
+int temporaries(const fs::path& dir) {
+  int n = 0;
+  for (const auto& e : fs::directory_iterator(dir)) n += e.path().filename().string().find(".tmp-") != std::string::npos;
+  return n;
+}
+
+#define EXPECT_EXIT_CODE(run, code) EXPECT_EQ((run).exit_code, (code)) << describe(run)
+
+// ---- usage errors: exit 2, a message on stderr, nothing on stdout ----
+
+TEST(CliUsage, HelpAndVersionSucceedAndDocumentTheExitCodes) {
+  const CliRun help = run_cli({"--help"});
+  EXPECT_EXIT_CODE(help, 0);
+  EXPECT_NE(help.out.find("Exit codes"), std::string::npos) << help.out;
+  for (const char* code : {"0 success", "1 the job ran but failed", "2 usage error", "70 internal error"})
+    EXPECT_NE(help.out.find(code), std::string::npos) << code;
+  const CliRun version = run_cli({"--version"});
+  EXPECT_EXIT_CODE(version, 0);
+  EXPECT_NE(version.out.find("throwmap "), std::string::npos);
+  EXPECT_EXIT_CODE(run_cli({"plan", "--help"}), 0);
+}
+
+TEST(CliUsage, EveryParseErrorExitsTwo) {
+  const std::vector<std::vector<std::string>> cases = {
+      {},                                           // no subcommand
+      {"frobnicate"},                               // unknown subcommand
+      {"--threads", "999", "model", "info"},        // out of range
+      {"--threads", "-1", "model", "info"},
+      {"--threads", "two", "model", "info"},        // not a number
+      {"--threads"},                                // missing value
+      {"model", "info", "--threads", "2"},          // a global option after the subcommand
+      {"plan", "--model", "x.urdf"},
+      {"simulate"},                                 // --plan is required
+      {"srm", "slice"},                             // positional file and --min/--max required
+      {"srm", "info"},
+      {"model", "acm", "--samples", "0"},           // PositiveNumber
+      {"plan", "--preset", "paper", "--srm-samples", "0"},
+      {"plan", "--preset", "paper", "--srm-samples", "99999999999"},
+      {"plan", "--no-such-flag"},
+      {"model"},                                    // a group without its subcommand
+  };
+  for (const auto& args : cases) {
+    const CliRun r = run_cli(args);
+    std::string line;
+    for (const auto& a : args) line += a + " ";
+    EXPECT_EQ(r.exit_code, 2) << "throwmap " << line << "\n" << describe(r);
+    EXPECT_FALSE(r.err.empty()) << line;
+    EXPECT_EQ(r.err.find("internal error"), std::string::npos) << line << r.err;
+  }
+}
+
+TEST(CliUsage, AGlobalOptionAfterTheSubcommandSaysWhereItGoes) {
+  const CliRun r = run_cli({"collide", "--threads", "2", "--q", "{}"});
+  EXPECT_EXIT_CODE(r, 2);
+  EXPECT_NE(r.err.find("before the subcommand"), std::string::npos) << r.err;
+  // The same flags in the documented place work.
+  EXPECT_EXIT_CODE(run_cli({"--threads", "2", "collide", "--q", "{}"}), 0);
+}
+
+TEST(CliUsage, MissingRequiredOptionNamesIt) {
+  const CliRun r = run_cli({"simulate"});
+  EXPECT_EXIT_CODE(r, 2);
+  EXPECT_NE(r.err.find("--plan"), std::string::npos) << r.err;
+}
+
+// ---- bad input: exit 2 with the offending flag or field named ----
+
+TEST(CliBadInput, PoseJsonThatIsNotAPose) {
+  struct Case {
+    std::string q, field;
+  };
+  const std::vector<Case> cases = {
+      {"", "--q"},                       // empty
+      {"{", "--q"},                      // truncated
+      {"[1, 2]", ""},                    // not an object
+      {"{\"RSP\": NaN}", "--q"},         // NaN is not JSON
+      {"{\"RSP\": 1e400}", ""},          // overflows a double
+      {"{\"RSP\": \"fast\"}", "RSP"},    // not a number
+      {"{\"NOPE\": 0.1}", "NOPE"},       // no such joint
+      {"{\"RSP\": 1e300}", "RSP"},       // beyond the joint's range
+  };
+  for (const auto& c : cases) {
+    const CliRun r = run_cli({"collide", "--q", c.q});
+    EXPECT_EQ(r.exit_code, 2) << "--q '" << c.q << "'\n" << describe(r);
+    EXPECT_EQ(r.err.find("internal error"), std::string::npos) << r.err;
+    if (!c.field.empty()) EXPECT_NE(r.err.find(c.field), std::string::npos) << "--q '" << c.q << "': " << r.err;
+    EXPECT_TRUE(r.out.empty()) << r.out;
+  }
+}
+
+TEST(CliBadInput, RequestFilesEmptyMalformedHugeOrMissing) {
+  const fs::path d = scratch("bad_request");
+  put(d / "empty.json", "");
+  put(d / "malformed.json", "{\"target\": [3, 0,");
+  put(d / "nan.json", "{\"target\": [NaN, 0, -1]}");
+  put(d / "array.json", "[1, 2, 3]");
+  put(d / "wrong_type.json", "{\"target\": \"far\"}");
+  put(d / "unknown.json", "{\"tagret\": [3, 0, -1]}");
+  // 16 MiB of nesting / junk: refused as JSON, not a crash or a stack overflow.
+  put(d / "deep.json", std::string(1 << 20, '[') + std::string(1 << 20, ']'));
+  put(d / "junk.bin", std::string(16 << 20, '\x01'));
+  for (const char* f : {"empty.json", "malformed.json", "nan.json", "array.json", "wrong_type.json", "unknown.json",
+                        "deep.json", "junk.bin", "missing.json"}) {
+    const CliRun r = run_cli({"plan", "--request", (d / f).string(), "--srm-samples", "10"});
+    EXPECT_EQ(r.exit_code, 2) << f << "\n" << describe(r);
+    EXPECT_NE(r.err.find("--request"), std::string::npos) << f << ": " << r.err.substr(0, 300);
+  }
+  // Malformed JSON on stdin too.
+  CliOptions o;
+  o.stdin_text = "{not json";
+  EXPECT_EXIT_CODE(run_cli({"plan", "--request", "-"}, o), 2);
+  fs::remove_all(d);
+}
+
+TEST(CliBadInput, NonFiniteAndOutOfRangeFlagValues) {
+  for (const auto& args : std::vector<std::vector<std::string>>{
+           {"simulate", "--plan", "-", "--dt", "nan"},
+           {"simulate", "--plan", "-", "--dt", "inf"},
+           {"simulate", "--plan", "-", "--dt", "1e999"},
+           {"simulate", "--plan", "-", "--monte-carlo", "-3"},
+           {"srm", "build", "--samples", "0"},
+           {"srm", "build", "--samples", "1e30"},
+           {"srm", "build", "--samples", "-5"},
+           {"srm", "build", "--samples", "50000001"},
+           {"srm", "build", "--samples", "10", "--inflation", "nan"},
+           {"srm", "build", "--samples", "10", "--chain-tip", "noSuchLink"},
+           {"srm", "slice", "x.srm", "--min", "nan", "--max", "1"},
+           {"model", "check", "--mode", "wireframe"},
+       }) {
+    CliOptions o;
+    o.stdin_text = "{}";
+    const CliRun r = run_cli(args, o);
+    std::string line;
+    for (const auto& a : args) line += a + " ";
+    EXPECT_EQ(r.exit_code, 2) << line << "\n" << describe(r);
+  }
+}
+
+TEST(CliBadInput, CorruptMapFilesAreRefused) {
+  const fs::path d = scratch("bad_srm");
+  const CliRun built = run_cli({"srm", "build", "--samples", "300", "--seed", "4", "--out", (d / "m.srm").string()});
+  ASSERT_EQ(built.exit_code, 0) << describe(built);
+  const std::string bytes = slurp(d / "m.srm");
+  put(d / "truncated.srm", bytes.substr(0, bytes.size() / 2));
+  std::string flipped = bytes;
+  flipped[flipped.size() - 20] = static_cast<char>(flipped[flipped.size() - 20] ^ 0x55);
+  put(d / "flipped.srm", flipped);
+  put(d / "empty.srm", "");
+  put(d / "text.srm", "this is not a map\n");
+  for (const char* f : {"truncated.srm", "flipped.srm", "empty.srm", "text.srm", "missing.srm"}) {
+    const CliRun r = run_cli({"srm", "info", (d / f).string(), "--json"});
+    EXPECT_EQ(r.exit_code, 2) << f << "\n" << describe(r);
+    EXPECT_NE(r.err.find(f), std::string::npos) << r.err;
+  }
+  fs::remove_all(d);
+}
+
+// ---- outputs ----
+
+TEST(CliOutput, ModelInfoAndCollideAreJson) {
+  const CliRun info = run_cli({"model", "info", "--json"});
+  ASSERT_EQ(info.exit_code, 0) << describe(info);
+  const json j = json::parse(info.out);
+  EXPECT_FALSE(j.dump().find("RSP") == std::string::npos);
+  const CliRun c = run_cli({"collide", "--q", "{\"RSP\": -0.5, \"REP\": -2.0}"});
+  ASSERT_EQ(c.exit_code, 0) << describe(c);
+  const json cj = json::parse(c.out);
+  ASSERT_TRUE(cj.contains("free"));
+  EXPECT_TRUE(cj["free"].is_boolean());
+  EXPECT_TRUE(cj["contacts"].is_array());
+}
+
+TEST(CliOutput, SrmBuildInfoExportAndSliceAgree) {
+  const fs::path d = scratch("srm_roundtrip");
+  const CliRun b = run_cli({"--threads", "2", "srm", "build", "--samples", "2000", "--seed", "7", "--out",
+                            (d / "m.srm").string(), "--json"});
+  ASSERT_EQ(b.exit_code, 0) << describe(b);
+  const json summary = json::parse(b.out);
+  const CliRun i = run_cli({"srm", "info", (d / "m.srm").string(), "--json"});
+  ASSERT_EQ(i.exit_code, 0) << describe(i);
+  EXPECT_EQ(json::parse(i.out), summary);
+  const CliRun csv = run_cli({"srm", "export", (d / "m.srm").string(), "--format", "csv", "--out", (d / "m.csv").string()});
+  ASSERT_EQ(csv.exit_code, 0) << describe(csv);
+  const std::string text = slurp(d / "m.csv");
+  const long lines = std::count(text.begin(), text.end(), '\n');
+  ASSERT_TRUE(summary.contains("points")) << summary.dump();
+  EXPECT_EQ(lines, summary["points"].get<long>() + 1) << "one header line and one line per point";
+  const CliRun ply = run_cli({"srm", "export", (d / "m.srm").string(), "--format", "ply", "--out", (d / "m.ply").string()});
+  ASSERT_EQ(ply.exit_code, 0) << describe(ply);
+  EXPECT_EQ(slurp(d / "m.ply").rfind("ply\n", 0), 0u);
+  EXPECT_EQ(temporaries(d), 0);
+  fs::remove_all(d);
+}
+
+// One real plan and simulation for the tests below (a 100,000-sample map, cached).
+class CliPlan : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = scratch("plan");
+    const CliRun r = run_cli({"--threads", "2", "plan", "--preset", "paper", "--srm-cache", (dir_ / "cache").string(),
+                              "--out", (dir_ / "plan.json").string(), "--csv", (dir_ / "plan.csv").string()});
+    plan_run_ = new CliRun(r);
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(dir_);
+    delete plan_run_;
+  }
+  static fs::path dir_;
+  static CliRun* plan_run_;
+};
+fs::path CliPlan::dir_;
+CliRun* CliPlan::plan_run_ = nullptr;
+
+TEST_F(CliPlan, ThePaperPresetPlansAndSimulatesWithExitZero) {
+  ASSERT_EQ(plan_run_->exit_code, 0) << describe(*plan_run_);
+  const json plan = json::parse(slurp(dir_ / "plan.json"));
+  EXPECT_EQ(plan["status"], "ok");
+  const std::string csv = slurp(dir_ / "plan.csv");
+  EXPECT_GT(std::count(csv.begin(), csv.end(), '\n'), 10);
+  const CliRun sim = run_cli({"simulate", "--plan", (dir_ / "plan.json").string(), "--out", (dir_ / "sim.json").string(),
+                              "--csv", (dir_ / "sim.csv").string()});
+  ASSERT_EQ(sim.exit_code, 0) << describe(sim);
+  const json s = json::parse(slurp(dir_ / "sim.json"));
+  EXPECT_EQ(s["status"], "landed");
+  EXPECT_NE(sim.err.find("landed at"), std::string::npos) << sim.err;
+  EXPECT_EQ(temporaries(dir_), 0);
+}
+
+TEST_F(CliPlan, APlanThatFindsNothingExitsOneAndStillWritesItsOutput) {
+  // Two candidate draws from a 30-sample map: no line survives.
+  const fs::path d = dir_ / "no_candidate";
+  fs::create_directories(d);
+  put(d / "req.json", "{\"max_candidates\": 2}");
+  const CliRun r = run_cli({"plan", "--preset", "paper", "--request", (d / "req.json").string(), "--srm-samples", "30",
+                            "--out", (d / "plan.json").string()});
+  EXPECT_EXIT_CODE(r, 1);
+  EXPECT_NE(r.err.find("job failed"), std::string::npos) << r.err;
+  const json plan = json::parse(slurp(d / "plan.json"));
+  EXPECT_NE(plan["status"], "ok");
+}
+
+TEST_F(CliPlan, ASimulationWhoseBallDoesNotLandExitsOne) {
+  ASSERT_EQ(plan_run_->exit_code, 0) << describe(*plan_run_);
+  // Stopped 0.05 s in: the ball is still in the hand.
+  const CliRun r = run_cli({"simulate", "--plan", (dir_ / "plan.json").string(), "--time-cap", "0.05"});
+  EXPECT_EXIT_CODE(r, 1);
+  EXPECT_EQ(json::parse(r.out)["status"], "time_cap");
+  EXPECT_NE(r.err.find("job failed"), std::string::npos) << r.err;
+}
+
+TEST_F(CliPlan, SimulateRejectsPlansThatAreNotPlans) {
+  const fs::path d = dir_ / "bad_plans";
+  fs::create_directories(d);
+  json plan = json::parse(slurp(dir_ / "plan.json"));
+  plan["request"]["target"] = {"NaN", 0, 0};
+  put(d / "bad_target.json", plan.dump());
+  put(d / "empty.json", "");
+  put(d / "null.json", "null");
+  put(d / "truncated.json", slurp(dir_ / "plan.json").substr(0, 500));
+  for (const char* f : {"bad_target.json", "empty.json", "null.json", "truncated.json"}) {
+    const CliRun r = run_cli({"simulate", "--plan", (d / f).string()});
+    EXPECT_EQ(r.exit_code, 2) << f << "\n" << describe(r);
+  }
+}
+
+// ---- internal errors: exit 70 ----
+
+TEST(CliInternal, OutOfMemoryIsAnInternalErrorNotACrash) {
+  // 600 MB of address space cannot hold a 5M-sample map: std::bad_alloc, reported and exit 70.
+  CliOptions o;
+  o.address_space_limit = 600L << 20;
+  const CliRun r = run_cli({"--threads", "1", "srm", "build", "--samples", "50000000", "--chain-tip", "rightHandGrasp",
+                            "--json"},
+                           o);
+  EXPECT_EXIT_CODE(r, 70);
+  EXPECT_NE(r.err.find("internal error"), std::string::npos) << r.err;
+}
+
+// ---- atomic output files ----
+
+TEST(CliAtomicWrite, AFailedWriteLeavesTheOldFileWholeAndNoTemporary) {
+  const fs::path d = scratch("atomic_efbig");
+  const fs::path out = d / "m.srm";
+  ASSERT_EQ(run_cli({"srm", "build", "--samples", "200", "--seed", "1", "--out", out.string()}).exit_code, 0);
+  const std::string old = slurp(out);
+  // A 4 KiB file-size limit: the new, larger map cannot be written (EFBIG, as on a full disk).
+  CliOptions o;
+  o.file_size_limit = 4096;
+  const CliRun r = run_cli({"srm", "build", "--samples", "5000", "--seed", "2", "--out", out.string()}, o);
+  EXPECT_EXIT_CODE(r, 2);
+  EXPECT_NE(r.err.find("m.srm"), std::string::npos) << r.err;
+  EXPECT_EQ(slurp(out), old) << "the old map must survive a failed write";
+  EXPECT_EQ(temporaries(d), 0);
+  EXPECT_EQ(run_cli({"srm", "info", out.string()}).exit_code, 0);
+  fs::remove_all(d);
+}
+
+TEST(CliAtomicWrite, KilledMidWriteTheOldFileIsStillWhole) {
+  const fs::path d = scratch("atomic_killed");
+  const fs::path out = d / "acm.json";
+  const CliRun first = run_cli({"model", "acm", "--samples", "50", "--seed", "1", "--out", out.string()});
+  ASSERT_EQ(first.exit_code, 0) << describe(first);
+  const std::string old = slurp(out);
+  ASSERT_GT(old.size(), 2000u);
+  // SIGXFSZ not ignored: the process dies in the middle of writing its output.
+  CliOptions o;
+  o.file_size_limit = 1000;
+  o.ignore_sigxfsz = false;
+  const CliRun r = run_cli({"model", "acm", "--samples", "60", "--seed", "2", "--out", out.string()}, o);
+  EXPECT_EQ(r.signal, SIGXFSZ) << describe(r);
+  EXPECT_EQ(slurp(out), old) << "a killed writer must not leave a torn file";
+  EXPECT_NO_THROW((void)json::parse(slurp(out)));
+  fs::remove_all(d);
+}
+
+TEST(CliAtomicWrite, UnwritableDestinationsExitTwoAndNameTheFlag) {
+  const fs::path d = scratch("atomic_unwritable");
+  put(d / "file", "x");
+  for (const auto& [flag, path] : std::vector<std::pair<std::string, fs::path>>{
+           {"--out", d / "missing" / "plan.json"}, {"--out", d / "file" / "plan.json"}, {"--out", d}}) {
+    const CliRun r = run_cli({"collide", "--q", "{}"});  // stdout case works
+    ASSERT_EQ(r.exit_code, 0);
+    const CliRun w = run_cli({"model", "acm", "--samples", "5", flag, path.string()});
+    EXPECT_EQ(w.exit_code, 2) << path << "\n" << describe(w);
+    EXPECT_NE(w.err.find(flag), std::string::npos) << w.err;
+  }
+  // A read-only directory: refused for ordinary users; root may write, and then completely.
+  const fs::path ro = d / "ro";
+  fs::create_directories(ro);
+  put(ro / "acm.json", "old");
+  fs::permissions(ro, fs::perms::owner_read | fs::perms::owner_exec);
+  const CliRun w = run_cli({"model", "acm", "--samples", "5", "--out", (ro / "acm.json").string()});
+  fs::permissions(ro, fs::perms::owner_all);
+  if (::geteuid() != 0) {
+    EXPECT_EQ(w.exit_code, 2) << describe(w);
+    EXPECT_EQ(slurp(ro / "acm.json"), "old");
+  } else {
+    EXPECT_EQ(w.exit_code, 0) << describe(w);
+    EXPECT_NO_THROW((void)json::parse(slurp(ro / "acm.json")));
+  }
+  EXPECT_EQ(temporaries(ro), 0);
+  // Streams are written in place.
+  EXPECT_EQ(run_cli({"collide", "--q", "{}", "--mode", "proxy"}).exit_code, 0);
+  const CliRun dev = run_cli({"model", "acm", "--samples", "5", "--out", "/dev/stdout"});
+  EXPECT_EQ(dev.exit_code, 0) << describe(dev);
+  EXPECT_NO_THROW((void)json::parse(dev.out));
+  fs::remove_all(d);
+}
+
+}  // namespace
+}  // namespace throwmap::test
