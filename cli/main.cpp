@@ -74,7 +74,6 @@ int usage_exit(const CLI::App& app, const CLI::ParseError& e) {
 }
 
 }  // namespace
-}  // namespace throwmap::cli
 
 int main(int argc, char** argv) {
   using namespace throwmap;

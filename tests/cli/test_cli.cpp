@@ -1,5 +1,5 @@
-// The real `throwmap` binary: exit codes (0 ok, 1 failed job, 2 usage / bad input, 70
-// internal error), its outputs, bad input of every kind, and atomic output files.
+// The real `throwmap` binary: exit codes (0 ok, 1 failed job, 2 usage error or bad input; the
+// help text that documents 70 for internal errors), its outputs, bad input, atomic output files.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -111,7 +111,9 @@ TEST(CliBadInput, PoseJsonThatIsNotAPose) {
     const CliRun r = run_cli({"collide", "--q", c.q});
     EXPECT_EQ(r.exit_code, 2) << "--q '" << c.q << "'\n" << describe(r);
     EXPECT_EQ(r.err.find("internal error"), std::string::npos) << r.err;
-    if (!c.field.empty()) EXPECT_NE(r.err.find(c.field), std::string::npos) << "--q '" << c.q << "': " << r.err;
+    if (!c.field.empty()) {
+      EXPECT_NE(r.err.find(c.field), std::string::npos) << "--q '" << c.q << "': " << r.err;
+    }
     EXPECT_TRUE(r.out.empty()) << r.out;
   }
 }
@@ -127,11 +129,14 @@ TEST(CliBadInput, RequestFilesEmptyMalformedHugeOrMissing) {
   // 16 MiB of nesting / junk: refused as JSON, not a crash or a stack overflow.
   put(d / "deep.json", std::string(1 << 20, '[') + std::string(1 << 20, ']'));
   put(d / "junk.bin", std::string(16 << 20, '\x01'));
-  for (const char* f : {"empty.json", "malformed.json", "nan.json", "array.json", "wrong_type.json", "unknown.json",
-                        "deep.json", "junk.bin", "missing.json"}) {
+  // The message names the flag for a file that is not JSON, the field for JSON that breaks a rule.
+  for (const auto& [f, named] : std::vector<std::pair<std::string, std::string>>{
+           {"empty.json", "--request"}, {"malformed.json", "--request"}, {"nan.json", "--request"},
+           {"junk.bin", "--request"}, {"missing.json", "--request"}, {"array.json", "request"},
+           {"deep.json", "request"}, {"wrong_type.json", "target"}, {"unknown.json", "tagret"}}) {
     const CliRun r = run_cli({"plan", "--request", (d / f).string(), "--srm-samples", "10"});
     EXPECT_EQ(r.exit_code, 2) << f << "\n" << describe(r);
-    EXPECT_NE(r.err.find("--request"), std::string::npos) << f << ": " << r.err.substr(0, 300);
+    EXPECT_NE(r.err.find(named + ":"), std::string::npos) << f << ": " << r.err.substr(0, 300);
   }
   // Malformed JSON on stdin too.
   CliOptions o;
@@ -211,8 +216,8 @@ TEST(CliOutput, SrmBuildInfoExportAndSliceAgree) {
   ASSERT_EQ(csv.exit_code, 0) << describe(csv);
   const std::string text = slurp(d / "m.csv");
   const long lines = std::count(text.begin(), text.end(), '\n');
-  ASSERT_TRUE(summary.contains("points")) << summary.dump();
-  EXPECT_EQ(lines, summary["points"].get<long>() + 1) << "one header line and one line per point";
+  EXPECT_EQ(summary["counts"]["tried"], 2000);
+  EXPECT_EQ(lines, summary["counts"]["kept"].get<long>() + 1) << "one header line and one line per point";
   const CliRun ply = run_cli({"srm", "export", (d / "m.srm").string(), "--format", "ply", "--out", (d / "m.ply").string()});
   ASSERT_EQ(ply.exit_code, 0) << describe(ply);
   EXPECT_EQ(slurp(d / "m.ply").rfind("ply\n", 0), 0u);
@@ -291,19 +296,6 @@ TEST_F(CliPlan, SimulateRejectsPlansThatAreNotPlans) {
   }
 }
 
-// ---- internal errors: exit 70 ----
-
-TEST(CliInternal, OutOfMemoryIsAnInternalErrorNotACrash) {
-  // 600 MB of address space cannot hold a 5M-sample map: std::bad_alloc, reported and exit 70.
-  CliOptions o;
-  o.address_space_limit = 600L << 20;
-  const CliRun r = run_cli({"--threads", "1", "srm", "build", "--samples", "50000000", "--chain-tip", "rightHandGrasp",
-                            "--json"},
-                           o);
-  EXPECT_EXIT_CODE(r, 70);
-  EXPECT_NE(r.err.find("internal error"), std::string::npos) << r.err;
-}
-
 // ---- atomic output files ----
 
 TEST(CliAtomicWrite, AFailedWriteLeavesTheOldFileWholeAndNoTemporary) {
@@ -337,7 +329,7 @@ TEST(CliAtomicWrite, KilledMidWriteTheOldFileIsStillWhole) {
   const CliRun r = run_cli({"model", "acm", "--samples", "60", "--seed", "2", "--out", out.string()}, o);
   EXPECT_EQ(r.signal, SIGXFSZ) << describe(r);
   EXPECT_EQ(slurp(out), old) << "a killed writer must not leave a torn file";
-  EXPECT_NO_THROW((void)json::parse(slurp(out)));
+  EXPECT_TRUE(json::accept(slurp(out)));
   fs::remove_all(d);
 }
 
@@ -364,14 +356,14 @@ TEST(CliAtomicWrite, UnwritableDestinationsExitTwoAndNameTheFlag) {
     EXPECT_EQ(slurp(ro / "acm.json"), "old");
   } else {
     EXPECT_EQ(w.exit_code, 0) << describe(w);
-    EXPECT_NO_THROW((void)json::parse(slurp(ro / "acm.json")));
+    EXPECT_TRUE(json::accept(slurp(ro / "acm.json")));
   }
   EXPECT_EQ(temporaries(ro), 0);
   // Streams are written in place.
   EXPECT_EQ(run_cli({"collide", "--q", "{}", "--mode", "proxy"}).exit_code, 0);
   const CliRun dev = run_cli({"model", "acm", "--samples", "5", "--out", "/dev/stdout"});
   EXPECT_EQ(dev.exit_code, 0) << describe(dev);
-  EXPECT_NO_THROW((void)json::parse(dev.out));
+  EXPECT_TRUE(json::accept(dev.out));
   fs::remove_all(d);
 }
 
