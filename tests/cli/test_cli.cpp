@@ -188,6 +188,25 @@ TEST(CliBadInput, CorruptMapFilesAreRefused) {
   fs::remove_all(d);
 }
 
+TEST(CliBadInput, BrokenModelsAndAcmFilesAreRefused) {
+  const fs::path data = THROWMAP_TEST_DATA_DIR;
+  for (const char* f : {"missing_mesh.urdf", "nan_origin.urdf", "not_xml.urdf", "unknown_joint_type.urdf", "absent.urdf"}) {
+    const CliRun r = run_cli({"--model", (data / "bad" / f).string(), "model", "info"});
+    EXPECT_EQ(r.exit_code, 2) << f << "\n" << describe(r);
+    EXPECT_FALSE(r.err.empty());
+  }
+  const fs::path d = scratch("bad_acm");
+  put(d / "truncated.json", "{\"model\": \"hubo_khr4\", \"pairs\": [");
+  put(d / "empty.json", "");
+  put(d / "wrong.json", "{\"pairs\": 3}");
+  for (const char* f : {"truncated.json", "empty.json", "wrong.json", "absent.json"}) {
+    const CliRun r = run_cli({"collide", "--q", "{}", "--acm", (d / f).string()});
+    EXPECT_EQ(r.exit_code, 2) << f << "\n" << describe(r);
+    EXPECT_NE(r.err.find("acm"), std::string::npos) << f << ": " << r.err;
+  }
+  fs::remove_all(d);
+}
+
 // ---- outputs ----
 
 TEST(CliOutput, ModelInfoAndCollideAreJson) {
