@@ -225,7 +225,10 @@ AnimationResult export_animation(Renderer& renderer, const SceneSources& src, co
   const double t_end = std::min(sim.t.back(), (sim.landed && !sim.ball_t.empty() ? sim.ball_t.back() : sim.t.back()) + o.tail_s);
   const int frames = static_cast<int>(std::floor(t_end * o.fps)) + 1;
   if (frames > 3000) throw InputError("fps", "the animation would have " + std::to_string(frames) + " frames (cap 3000)");
-  std::filesystem::create_directories(o.frames_dir);
+  std::error_code dir_error;
+  std::filesystem::create_directories(o.frames_dir, dir_error);
+  if (dir_error || !std::filesystem::is_directory(o.frames_dir))
+    throw FileWriteError("frames_dir", o.frames_dir, "cannot create the frame directory", dir_error.value());
   // One camera for every frame: framed on the robot, the ball path and the target.
   RenderRequest req;
   req.width = o.width;
