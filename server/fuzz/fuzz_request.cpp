@@ -4,6 +4,7 @@
 // a finding: bad input must always come back as a 4xx.
 #include <boost/beast/core/flat_buffer.hpp>
 #include <boost/beast/http.hpp>
+#include <chrono>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -53,6 +54,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   body_only.method = Method::kPost;
   body_only.target = "/api/robot/fk";
   body_only.body.assign(bytes);
+  body_only.content_type = "application/json";
   if (app().router().dispatch(body_only).status >= 500) std::abort();
   body_only.target = "/api/robot/collision";
   if (app().router().dispatch(body_only).status >= 500) std::abort();
@@ -61,9 +63,18 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     Response r = app().router().dispatch(body_only);
     if (r.status >= 500) std::abort();
     if (r.status == 202) {
+      // Cancel and delete what was accepted, so the store never fills and later inputs
+      // keep reaching the decoders instead of the 429 path.
+      const std::string id = nlohmann::json::parse(r.body)["id"];
       try {
-        app().jobs().cancel(nlohmann::json::parse(r.body)["id"]);
+        app().jobs().cancel(id);
       } catch (const ApiError&) {  // already ended: fine
+      }
+      (void)app().jobs().wait_for_end(id, std::chrono::seconds(10));
+      try {
+        app().jobs().remove(id);
+      } catch (const ApiError&) {
+        std::abort();  // still running 10 s after a cancel: a finding
       }
     }
   }
@@ -81,7 +92,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   for (const char* target : {"/api/plans", "/api/simulations"}) {
     body_only.target = target;
-    if (app().router().dispatch(body_only).status >= 500) std::abort();
+    if (Response::settle(app().router().dispatch(body_only)).status >= 500) std::abort();
   }
 
   // 2. As a whole HTTP request through Beast's parser with the session's limits.
@@ -101,7 +112,23 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (auto it = breq.find(http::field::authorization); it != breq.end()) req.authorization = std::string(it->value());
   if (req.method == Method::kPost && req.target.rfind("/api/srm", 0) == 0) return 0;  // no real builds from the fuzzer
   if (req.method == Method::kDelete) return 0;
-  const Response r = app().router().dispatch(req);
+  const Response r = Response::settle(app().router().dispatch(req));
   if (r.status >= 500) std::abort();
+  if (r.status == 202 || r.status == 201) {  // a job or plan the raw request created: gone again
+    const auto j = nlohmann::json::parse(r.payload(), nullptr, false);
+    if (j.is_object() && j.contains("id") && j["id"].is_string()) {
+      const std::string id = j["id"];
+      try {
+        app().jobs().cancel(id);
+      } catch (const ApiError&) {
+      }
+      (void)app().jobs().wait_for_end(id, std::chrono::seconds(10));
+      try {
+        app().jobs().remove(id);
+      } catch (const ApiError&) {
+      }
+      app().plans().remove(id);
+    }
+  }
   return 0;
 }

@@ -1,5 +1,11 @@
 #include "throwmap/server/app.hpp"
 
+#include <fcntl.h>
+#include <sys/statvfs.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 #include <map>
 
 #include "json_util.hpp"
@@ -86,6 +92,12 @@ App::App(AppConfig config) : config_(std::move(config)), started_(std::chrono::s
   model_ = std::make_unique<const Model>(
       load_model(config_.model_path.empty() ? hubo_urdf_path() : config_.model_path));
   jobs_ = std::make_unique<JobManager>(config_.data_dir, config_.jobs);
+  jobs_->set_storage_observer([this](const std::exception& e) { report_storage_failure(e); });
+  // The right-arm map plans use when they name none is never evicted.
+  jobs_->set_keep([](const JobInfo& j) {
+    return j.kind == "srm" && j.state == JobState::kDone && j.params.is_object() && j.params.value("default", false);
+  });
+  router_.set_storage_observer([this](const std::exception& e) { report_storage_failure(e); });
   plans_ = std::make_unique<PlanStore>(config_.data_dir, *model_, config_.max_plans);
   visual_meshes_ = build_mesh_set(*model_, false);
   collision_meshes_ = build_mesh_set(*model_, true);
@@ -98,9 +110,101 @@ App::App(AppConfig config) : config_(std::move(config)), started_(std::chrono::s
   add_simulation_routes(*this, router_);
   add_render_routes(*this, router_);
   add_static_routes(*this, router_);
+  // Slow routes run on the worker pool (server.cpp); query-string tokens are accepted only
+  // where a browser cannot send an Authorization header: EventSource streams and the
+  // <a href> / <img src> downloads the page links to.
+  struct Flags {
+    Method method;
+    const char* pattern;
+    bool worker;
+    bool query_token;
+  };
+  static constexpr Flags kFlags[] = {
+      {Method::kPost, "/api/robot/collision", true, false},  // builds a collision world on first use
+      {Method::kPost, "/api/srm", true, false},
+      {Method::kDelete, "/api/srm/{id}", true, false},
+      {Method::kGet, "/api/srm/{id}/points", true, false},
+      {Method::kGet, "/api/srm/{id}/points.ply", true, true},
+      {Method::kGet, "/api/srm/{id}/points.csv", true, true},
+      {Method::kGet, "/api/srm/{id}/slice", true, true},
+      {Method::kPost, "/api/plans", true, false},
+      {Method::kGet, "/api/plans/{id}", false, true},
+      {Method::kGet, "/api/plans/{id}/trajectory.csv", true, true},
+      {Method::kGet, "/api/plans/{id}/poses", true, false},
+      {Method::kDelete, "/api/plans/{id}", true, false},
+      {Method::kPost, "/api/simulations", true, false},
+      {Method::kDelete, "/api/simulations/{id}", true, false},
+      {Method::kGet, "/api/simulations/{id}/result.json", true, true},
+      {Method::kGet, "/api/simulations/{id}/series", true, false},
+      {Method::kGet, "/api/simulations/{id}/series.csv", true, true},
+      {Method::kGet, "/api/simulations/{id}/poses", true, false},
+      {Method::kDelete, "/api/jobs/{id}", true, false},
+      {Method::kGet, "/api/jobs/{id}/events", false, true},
+      {Method::kGet, "/api/jobs/{id}/artifacts/{name}", true, true},
+      {Method::kGet, "/api/render.png", true, true},
+      {Method::kGet, "/api/render/status", true, false},  // opens the EGL display on first use
+  };
+  for (const Flags& f : kFlags) {
+    Route* route = router_.route(f.method, f.pattern);
+    if (!route) throw std::logic_error(std::string("route flags name no route ") + f.pattern);
+    route->worker = f.worker;
+    route->query_token = f.query_token;
+  }
 }
 
 App::~App() { jobs_->shutdown(); }
+
+void App::report_storage_failure(const std::exception& e) {
+  std::lock_guard lock(storage_mutex_);
+  const auto* se = dynamic_cast<const StorageError*>(&e);
+  storage_failure_ = se ? se->reason() : std::string("a storage operation failed");
+  storage_failed_at_ = std::chrono::steady_clock::now();
+  probed_at_ = {};  // the next health call probes again
+}
+
+App::StorageStatus App::storage_status() {
+  constexpr std::uint64_t kLowSpace = 64ull << 20;
+  std::lock_guard lock(storage_mutex_);
+  const auto now = std::chrono::steady_clock::now();
+  if (probed_at_ != std::chrono::steady_clock::time_point{} && now - probed_at_ < std::chrono::seconds(2)) return probed_;
+  probed_at_ = now;
+  StorageStatus st;
+  // A small write (no fsync: this must stay cheap) tells whether the directory takes files.
+  const std::string probe = (config_.data_dir / (".health-probe-" + std::to_string(::getpid()))).string();
+  const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) {
+    st.ok = false;
+    st.reason = std::string("the data directory does not take writes: ") + std::strerror(errno);
+  } else {
+    const bool wrote = ::write(fd, "ok", 2) == 2;
+    const int err = errno;
+    ::close(fd);
+    ::unlink(probe.c_str());
+    if (!wrote) {
+      st.ok = false;
+      st.reason = std::string("the data directory does not take writes: ") + std::strerror(err);
+    }
+  }
+  struct statvfs vfs {};
+  if (::statvfs(config_.data_dir.c_str(), &vfs) == 0) {
+    st.free_bytes = static_cast<std::uint64_t>(vfs.f_bavail) * vfs.f_frsize;
+    if (st.ok && st.free_bytes < kLowSpace) {
+      st.ok = false;
+      st.reason = "less than 64 MiB free in the data directory";
+    }
+  }
+  if (st.ok && !storage_failure_.empty()) {
+    // A probe write works again: an old failure (disk full, then freed) is over after a minute.
+    if (now - storage_failed_at_ < std::chrono::minutes(1)) {
+      st.ok = false;
+      st.reason = storage_failure_;
+    } else {
+      storage_failure_.clear();
+    }
+  }
+  probed_ = st;
+  return st;
+}
 
 double App::uptime_s() const {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();

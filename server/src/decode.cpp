@@ -104,15 +104,24 @@ void split_target(std::string_view target, std::string& path, std::map<std::stri
 }
 
 nlohmann::json parse_json_body(const Request& req, const DecodeLimits& limits) {
-  if (!req.content_type.empty()) {
-    const std::string_view ct(req.content_type);
-    const std::string_view base = ct.substr(0, ct.find(';'));
-    // curl's -d sends application/x-www-form-urlencoded: read it as JSON too, so
-    // `curl -d '{...}'` works without a -H; any other type is refused.
-    if (base != "application/json" && base != "text/json" && base != "application/x-www-form-urlencoded")
-      throw ApiError(415, "unsupported_media_type", "the body must be application/json", "Content-Type");
-  }
   if (req.body.empty()) throw bad_request("the request needs a JSON object body");
+  {
+    // Only application/json (any case, parameters such as charset allowed): a browser
+    // sends text/plain, form types or none cross-site without asking (no CORS preflight),
+    // so accepting those would let any page the user opens drive this server.
+    std::string base(req.content_type.substr(0, req.content_type.find(';')));
+    while (!base.empty() && (base.back() == ' ' || base.back() == '\t')) base.pop_back();
+    std::size_t lead = 0;
+    while (lead < base.size() && (base[lead] == ' ' || base[lead] == '\t')) ++lead;
+    base.erase(0, lead);
+    for (char& c : base) c = static_cast<char>(c >= 'A' && c <= 'Z' ? c - 'A' + 'a' : c);
+    if (base != "application/json")
+      throw ApiError(415, "unsupported_media_type",
+                     req.content_type.empty()
+                         ? "the body needs Content-Type: application/json (curl: -H 'Content-Type: application/json' or --json)"
+                         : "the body must be application/json, not '" + req.content_type.substr(0, 100) + "'",
+                     "Content-Type");
+  }
   const std::size_t max_depth = limits.max_json_depth;
   nlohmann::json::parser_callback_t depth_guard = [max_depth](int depth, nlohmann::json::parse_event_t event,
                                                               nlohmann::json&) {

@@ -1,5 +1,7 @@
 #include "throwmap/server/http_types.hpp"
 
+#include <thread>
+
 namespace throwmap::server {
 
 const char* to_string(Method m) {
@@ -63,6 +65,19 @@ Response Response::shared(std::shared_ptr<const std::string> data, std::string c
   return r;
 }
 
+Response Response::settle(Response r) {
+  if (r.on_worker) {
+    const auto f = std::move(r.on_worker);
+    return settle(f());
+  }
+  if (!r.deferred) return r;
+  const auto d = std::move(r.deferred);
+  for (;;) {
+    if (auto ready = d->poll(false)) return settle(std::move(*ready));
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+}
+
 Response error_response(int status, std::string_view error, std::string_view detail, std::string_view field) {
   nlohmann::json j = {{"error", error}, {"detail", detail}};
   j["field"] = field.empty() ? nlohmann::json(nullptr) : nlohmann::json(field);
@@ -95,6 +110,7 @@ const char* status_reason(int status) {
     case 422: return "Unprocessable Content";
     case 429: return "Too Many Requests";
     case 431: return "Request Header Fields Too Large";
+    case 507: return "Insufficient Storage";
     case 500: return "Internal Server Error";
     case 501: return "Not Implemented";
     case 503: return "Service Unavailable";

@@ -25,7 +25,37 @@ double unix_now() {
 }
 
 [[noreturn]] void throw_errno(const std::string& what, const fs::path& p) {
-  throw std::runtime_error(what + " '" + p.string() + "': " + std::strerror(errno));
+  const int err = errno;
+  throw StorageError(what + " '" + p.string() + "': " + std::strerror(err), err,
+                     "the server cannot " + what.substr(what.find(' ') + 1) + " a file in its data directory: " +
+                         std::strerror(err));
+}
+
+[[noreturn]] void throw_fs(const std::string& what, const fs::path& p, const std::error_code& ec) {
+  throw StorageError(what + " '" + p.string() + "': " + ec.message(), ec.value(),
+                     "the server cannot " + what + " in its data directory: " + ec.message());
+}
+
+void create_dirs(const fs::path& p) {
+  std::error_code ec;
+  fs::create_directories(p, ec);
+  if (ec) throw_fs("create a directory", p, ec);
+}
+
+void rename_path(const fs::path& from, const fs::path& to) {
+  std::error_code ec;
+  fs::rename(from, to, ec);
+  if (ec) throw_fs("rename a file", from, ec);
+}
+
+std::uint64_t dir_bytes(const fs::path& dir) {
+  std::uint64_t n = 0;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    std::error_code ec2;
+    if (e.is_regular_file(ec2)) n += e.file_size(ec2);
+  }
+  return n;
 }
 
 void fsync_path(const fs::path& p, bool directory) {
@@ -48,7 +78,13 @@ void write_all_fsync(const fs::path& path, std::string_view data) {
     }
     done += static_cast<std::size_t>(n);
   }
-  if (::fsync(fd) != 0 || ::close(fd) != 0) throw_errno("cannot flush", path);
+  if (::fsync(fd) != 0) {
+    const int err = errno;
+    ::close(fd);
+    errno = err;
+    throw_errno("cannot flush", path);
+  }
+  if (::close(fd) != 0) throw_errno("cannot flush", path);
 }
 
 JobState state_from_string(const std::string& s) {
@@ -74,13 +110,32 @@ const char* to_string(JobState s) {
 
 bool is_terminal(JobState s) { return s == JobState::kDone || s == JobState::kFailed || s == JobState::kCancelled; }
 
+bool StorageError::out_of_space() const {
+  return errno_ == ENOSPC
+#ifdef EDQUOT
+         || errno_ == EDQUOT
+#endif
+      ;
+}
+
+ApiError storage_error_response(const StorageError& e) {
+  if (e.out_of_space()) return ApiError(507, "insufficient_storage", e.reason());
+  ApiError a(503, "storage_unavailable", e.reason());
+  a.headers.emplace_back("Retry-After", "30");
+  return a;
+}
+
+ApiError data_corrupt(const std::string& what) {
+  return ApiError(500, "data_corrupt", what + "; the stored file is damaged (delete the resource and make it again)");
+}
+
 void write_file_atomic(const fs::path& path, std::string_view data) {
   static std::atomic<unsigned> counter{0};
   const fs::path tmp = path.parent_path() / ("." + path.filename().string() + ".tmp-" + std::to_string(::getpid()) +
                                              "-" + std::to_string(counter.fetch_add(1)));
   try {
     write_all_fsync(tmp, data);
-    fs::rename(tmp, path);
+    rename_path(tmp, path);
   } catch (...) {
     std::error_code ec;
     fs::remove(tmp, ec);
@@ -91,9 +146,10 @@ void write_file_atomic(const fs::path& path, std::string_view data) {
 
 std::string read_file_bytes(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error("cannot open '" + path.string() + "'");
+  if (!in) throw_errno("cannot read", path);
   std::ostringstream ss;
   ss << in.rdbuf();
+  if (in.bad()) throw_errno("cannot read", path);
   return std::move(ss).str();
 }
 
@@ -145,10 +201,15 @@ struct JobManager::Job {
   std::chrono::steady_clock::time_point started;
   std::stop_source stop;
   std::uint64_t version = 0;
+  bool finishing = false;      // someone has claimed finish() (cancel vs worker vs shutdown)
+  double last_used = 0.0;      // unix time of the last lookup: eviction order
+  std::uint64_t disk_bytes = 0;  // files in <id>/, once ended
+  int pins = 0;
+  bool keep = false;           // set_keep() said so
 };
 
 JobManager::JobManager(fs::path data_dir, JobLimits limits) : jobs_dir_(std::move(data_dir) / "jobs"), limits_(limits) {
-  fs::create_directories(jobs_dir_);
+  create_dirs(jobs_dir_);
   std::random_device rd;
   id_state_ = (static_cast<std::uint64_t>(rd()) << 32) ^ rd() ^
               static_cast<std::uint64_t>(std::chrono::steady_clock::now().time_since_epoch().count());
@@ -179,31 +240,67 @@ std::string JobManager::new_id() {
   for (;;) {
     char buf[17];
     std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(splitmix64(id_state_)));
-    if (!jobs_.count(buf)) return buf;
+    if (!jobs_.count(buf) && !reserved_.count(buf)) return buf;
   }
 }
 
 std::string JobManager::submit(const std::string& kind, nlohmann::json params, JobFn fn) {
-  std::lock_guard lock(mutex_);
-  if (stopping_) throw ApiError(503, "shutting_down", "the server is shutting down");
-  if (queue_.size() >= limits_.queue_capacity) {
-    ApiError e(503, "queue_full",
-               "the job queue is full (" + std::to_string(limits_.queue_capacity) + " waiting); retry later");
-    e.headers.emplace_back("Retry-After", "5");
-    throw e;
-  }
-  if (jobs_.size() >= limits_.max_stored)
-    throw ApiError(429, "too_many_jobs",
-                   "the server keeps at most " + std::to_string(limits_.max_stored) + " jobs; delete finished ones");
   auto job = std::make_shared<Job>();
-  job->id = new_id();
-  job->kind = kind;
-  job->params = std::move(params);
-  job->fn = std::move(fn);
-  job->created_unix = unix_now();
+  std::vector<std::string> victims;
+  {
+    std::lock_guard lock(mutex_);
+    if (stopping_) throw ApiError(503, "shutting_down", "the server is shutting down");
+    if (queue_.size() >= limits_.queue_capacity) {
+      ApiError e(503, "queue_full",
+                 "the job queue is full (" + std::to_string(limits_.queue_capacity) + " waiting); retry later");
+      e.headers.emplace_back("Retry-After", "5");
+      throw e;
+    }
+    victims = evict_locked(1 + reserved_.size());
+    if (jobs_.size() + reserved_.size() >= limits_.max_stored) {
+      ApiError e(429, "too_many_jobs",
+                 "the server keeps at most " + std::to_string(limits_.max_stored) +
+                     " jobs and all of them are queued, running or in use; retry later");
+      e.headers.emplace_back("Retry-After", "5");
+      throw e;
+    }
+    if (limits_.max_disk_bytes > 0 && disk_total_ > limits_.max_disk_bytes)
+      throw ApiError(507, "insufficient_storage",
+                     "the stored jobs use " + std::to_string(disk_total_ >> 20) + " MiB, over the quota of " +
+                         std::to_string(limits_.max_disk_bytes >> 20) + " MiB, and none can be evicted; delete some");
+    job->id = new_id();
+    reserved_.insert(job->id);
+    job->kind = kind;
+    job->params = std::move(params);
+    job->fn = std::move(fn);
+    job->created_unix = unix_now();
+    job->last_used = job->created_unix;
+  }
+  remove_files(victims);
+  // On disk before anyone can see it: a crash from now on leaves "queued" behind, which
+  // the restart reports as interrupted; nothing else can write this job.json meanwhile.
+  try {
+    persist(snapshot(*job));
+  } catch (const StorageError& e) {
+    {
+      std::lock_guard lock(mutex_);
+      reserved_.erase(job->id);
+    }
+    std::error_code ec;
+    fs::remove_all(jobs_dir_ / job->id, ec);
+    report_storage(e);
+    throw;
+  }
+  std::lock_guard lock(mutex_);
+  reserved_.erase(job->id);
   jobs_.emplace(job->id, job);
-  queue_.push_back(job);
-  cv_.notify_one();
+  if (stopping_) {
+    job->state = JobState::kCancelled;  // shut down meanwhile: never runs (a restart says interrupted)
+    job->error = "server shut down before it started";
+  } else {
+    queue_.push_back(job);
+    cv_.notify_one();
+  }
   return job->id;
 }
 
@@ -236,6 +333,7 @@ std::optional<JobInfo> JobManager::get(const std::string& id) const {
   std::lock_guard lock(mutex_);
   const auto it = jobs_.find(id);
   if (it == jobs_.end()) return std::nullopt;
+  it->second->last_used = unix_now();
   return snapshot(*it->second);
 }
 
@@ -263,11 +361,13 @@ bool JobManager::cancel(const std::string& id) {
     const auto it = jobs_.find(id);
     if (it == jobs_.end()) return false;
     auto& job = it->second;
-    if (is_terminal(job->state))
+    if (is_terminal(job->state) || job->finishing)
       throw ApiError(409, "conflict", std::string("the job has already ended (") + to_string(job->state) + ")", "id");
     job->stop.request_stop();
     ++job->version;
     if (job->state == JobState::kQueued) {
+      // Claimed under the lock: a second cancel, a worker or shutdown cannot finish it too.
+      job->finishing = true;
       std::erase(queue_, job);
       queued_job = job;
     }
@@ -285,6 +385,7 @@ bool JobManager::remove(const std::string& id) {
     if (!is_terminal(it->second->state))
       throw ApiError(409, "conflict",
                      std::string("the job is ") + to_string(it->second->state) + "; cancel it before deleting", "id");
+    disk_total_ -= std::min(disk_total_, it->second->disk_bytes);
     jobs_.erase(it);
   }
   std::error_code ec;
@@ -300,6 +401,7 @@ std::optional<fs::path> JobManager::artifact(const std::string& id, const std::s
     if (it == jobs_.end() || it->second->state != JobState::kDone) return std::nullopt;
     const auto& a = it->second->artifacts;
     if (std::find(a.begin(), a.end(), name) == a.end()) return std::nullopt;
+    it->second->last_used = unix_now();
   }
   fs::path p = jobs_dir_ / id / name;
   std::error_code ec;
@@ -317,9 +419,95 @@ std::size_t JobManager::running() const {
   return running_;
 }
 
+std::size_t JobManager::stored() const {
+  std::lock_guard lock(mutex_);
+  return jobs_.size();
+}
+
+std::uint64_t JobManager::disk_bytes() const {
+  std::lock_guard lock(mutex_);
+  return disk_total_;
+}
+
+void JobManager::Pin::release() {
+  if (!m_) return;
+  std::lock_guard lock(m_->mutex_);
+  const auto it = m_->jobs_.find(id_);
+  if (it != m_->jobs_.end() && it->second->pins > 0) --it->second->pins;
+  m_ = nullptr;
+}
+
+JobManager::Pin JobManager::pin(const std::string& id) {
+  std::lock_guard lock(mutex_);
+  const auto it = jobs_.find(id);
+  if (it == jobs_.end()) return {};
+  ++it->second->pins;
+  return Pin(this, id);
+}
+
+void JobManager::set_keep(std::function<bool(const JobInfo&)> keep) {
+  std::vector<std::string> victims;
+  {
+    std::lock_guard lock(mutex_);
+    keep_ = std::move(keep);
+    for (auto& [id, job] : jobs_) job->keep = keep_ && is_terminal(job->state) && keep_(snapshot(*job));
+    victims = evict_locked(0);  // retention applies to what was left from the last run too
+  }
+  remove_files(victims);
+}
+
+void JobManager::set_storage_observer(std::function<void(const std::exception&)> f) {
+  std::lock_guard lock(mutex_);
+  storage_observer_ = std::move(f);
+}
+
+void JobManager::report_storage(const std::exception& e) {
+  std::function<void(const std::exception&)> f;
+  {
+    std::lock_guard lock(mutex_);
+    f = storage_observer_;
+  }
+  std::fprintf(stderr, "throwmap-server: storage failure: %s\n", e.what());
+  if (f) f(e);
+}
+
+std::vector<std::string> JobManager::evict_locked(std::size_t incoming) {
+  std::vector<std::shared_ptr<Job>> candidates;
+  for (const auto& [id, job] : jobs_)
+    if (is_terminal(job->state) && !job->finishing && job->pins == 0 && !job->keep) candidates.push_back(job);
+  std::sort(candidates.begin(), candidates.end(), [](const auto& a, const auto& b) {
+    return a->last_used != b->last_used ? a->last_used < b->last_used : a->id < b->id;
+  });
+  const double now = unix_now();
+  std::vector<std::string> victims;
+  std::size_t count = jobs_.size();
+  auto evict = [&](const std::shared_ptr<Job>& job) {
+    victims.push_back(job->id);
+    disk_total_ -= std::min(disk_total_, job->disk_bytes);
+    jobs_.erase(job->id);
+    --count;
+  };
+  for (const auto& job : candidates) {
+    const bool too_many = count + incoming > limits_.max_stored;
+    const bool too_big = limits_.max_disk_bytes > 0 && disk_total_ > limits_.max_disk_bytes;
+    const bool too_old = limits_.max_age.count() > 0 && now - job->last_used > static_cast<double>(limits_.max_age.count());
+    if (too_many || too_big || too_old) evict(job);
+  }
+  return victims;
+}
+
+void JobManager::remove_files(const std::vector<std::string>& ids) {
+  for (const auto& id : ids) {
+    std::error_code ec;
+    fs::remove_all(jobs_dir_ / id, ec);
+    if (ec) std::fprintf(stderr, "throwmap-server: cannot remove evicted job %s: %s\n", id.c_str(), ec.message().c_str());
+  }
+}
+
 void JobManager::worker_loop() {
   for (;;) {
     std::shared_ptr<Job> job;
+    JobInfo info;
     {
       std::unique_lock lock(mutex_);
       cv_.wait(lock, [&] { return stopping_ || !queue_.empty(); });
@@ -331,6 +519,12 @@ void JobManager::worker_loop() {
       job->started_unix = unix_now();
       ++job->version;
       ++running_;
+      info = snapshot(*job);
+    }
+    try {  // a crash from here on leaves "running" on disk: reported as interrupted
+      persist(info);
+    } catch (const StorageError& e) {
+      report_storage(e);
     }
     run_job(job);
     std::lock_guard lock(mutex_);
@@ -346,7 +540,7 @@ void JobManager::run_job(const std::shared_ptr<Job>& job) {
   nlohmann::json result;
   std::string error;
   try {
-    fs::create_directories(staging);
+    create_dirs(staging);
     JobContext ctx(job->stop.get_token(), staging, [this, job](double f, std::string stage) {
       std::lock_guard lock(mutex_);
       job->progress = f < 0.0 ? 0.0 : (f > 1.0 ? 1.0 : f);
@@ -360,6 +554,10 @@ void JobManager::run_job(const std::shared_ptr<Job>& job) {
   } catch (const InputError& e) {
     state = JobState::kFailed;
     error = e.what();
+  } catch (const StorageError& e) {
+    state = JobState::kFailed;
+    error = "storage: " + e.reason();
+    report_storage(e);
   } catch (const std::exception& e) {
     state = JobState::kFailed;
     error = std::string("internal error: ") + e.what();
@@ -368,51 +566,81 @@ void JobManager::run_job(const std::shared_ptr<Job>& job) {
     state = JobState::kFailed;
     error = "internal error";
   }
+  {
+    std::lock_guard lock(mutex_);
+    job->finishing = true;  // a running job is finished by its worker only
+  }
   finish(job, state, std::move(result), std::move(error));
 }
 
+// The caller has set job->finishing under the lock, so this runs once per job.
 void JobManager::finish(const std::shared_ptr<Job>& job, JobState state, nlohmann::json result, std::string error) {
   const fs::path staging = jobs_dir_ / (job->id + ".tmp");
+  const fs::path final_dir = jobs_dir_ / job->id;
   std::vector<std::string> artifacts;
   std::error_code ec;
-  if (state == JobState::kDone) {
-    for (const auto& e : fs::directory_iterator(staging, ec))
-      if (e.is_regular_file()) artifacts.push_back(e.path().filename().string());
-    std::sort(artifacts.begin(), artifacts.end());
-  } else {
-    fs::remove_all(staging, ec);  // partial artifacts of an unfinished job are never published
-  }
   JobInfo info;
   {
     std::lock_guard lock(mutex_);
     info = snapshot(*job);
   }
-  info.state = state;
-  info.result = std::move(result);
-  info.error = std::move(error);
-  info.artifacts = std::move(artifacts);
   info.finished_unix = unix_now();
   info.eta_s.reset();
   if (job->started_unix > 0)
     info.elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - job->started).count();
-  if (state == JobState::kDone) info.progress = 1.0;
-  // On disk first: once a client can see the end state, the files are in place.
   try {
-    persist(info);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "throwmap-server: cannot persist job %s: %s\n", job->id.c_str(), e.what());
+    if (state == JobState::kDone) {
+      // Artifacts first, then the job.json that lists them: that write is the commit point.
+      create_dirs(final_dir);
+      for (const auto& e : fs::directory_iterator(staging, ec))
+        if (e.is_regular_file()) artifacts.push_back(e.path().filename().string());
+      std::sort(artifacts.begin(), artifacts.end());
+      for (const auto& a : artifacts) {
+        fsync_path(staging / a, false);
+        rename_path(staging / a, final_dir / a);
+      }
+      info.progress = 1.0;
+    }
+    info.state = state;
+    info.result = std::move(result);
+    info.error = std::move(error);
+    info.artifacts = artifacts;
+    persist(info);  // on disk first: once a client can see the end state, the files are in place
+  } catch (const StorageError& e) {
+    report_storage(e);
+    info.state = JobState::kFailed;
+    info.result = nullptr;
+    info.error = "storage: " + e.reason();
+    for (const auto& a : artifacts) fs::remove(final_dir / a, ec);
+    artifacts.clear();
+    info.artifacts.clear();
+    try {
+      persist(info);
+    } catch (const StorageError&) {  // already reported; the state lives in memory until a restart
+    }
   }
-  std::lock_guard lock(mutex_);
-  job->state = state;
-  job->result = std::move(info.result);
-  job->error = std::move(info.error);
-  job->artifacts = std::move(info.artifacts);
-  job->finished_unix = info.finished_unix;
-  job->elapsed_s = info.elapsed_s;
-  job->progress = info.progress;
-  job->fn = nullptr;
-  ++job->version;
-  ended_.notify_all();
+  fs::remove_all(staging, ec);  // partial artifacts of an unfinished job are never published
+  std::vector<std::string> victims;
+  {
+    std::lock_guard lock(mutex_);
+    job->state = info.state;
+    job->result = std::move(info.result);
+    job->error = std::move(info.error);
+    job->artifacts = std::move(info.artifacts);
+    job->finished_unix = info.finished_unix;
+    job->elapsed_s = info.elapsed_s;
+    job->progress = info.progress;
+    job->fn = nullptr;
+    job->finishing = false;
+    job->last_used = info.finished_unix;
+    job->disk_bytes = dir_bytes(final_dir);
+    disk_total_ += job->disk_bytes;
+    if (keep_) job->keep = keep_(snapshot(*job));
+    ++job->version;
+    victims = evict_locked(0);
+    ended_.notify_all();
+  }
+  remove_files(victims);
 }
 
 std::optional<JobInfo> JobManager::wait_for_end(const std::string& id, std::chrono::milliseconds timeout) const {
@@ -425,18 +653,10 @@ std::optional<JobInfo> JobManager::wait_for_end(const std::string& id, std::chro
 }
 
 void JobManager::persist(const JobInfo& info) {
-  // The job is not terminal yet, so remove() cannot run concurrently for it.
   const nlohmann::json j = info.to_json(true);
-  const fs::path staging = jobs_dir_ / (info.id + ".tmp");
-  const fs::path final_dir = jobs_dir_ / info.id;
-  fs::create_directories(staging);
-  write_all_fsync(staging / "job.json", j.dump(1, ' ', false, nlohmann::json::error_handler_t::replace));
-  for (const auto& a : info.artifacts) fsync_path(staging / a, false);
-  fsync_path(staging, true);
-  std::error_code ec;
-  fs::remove_all(final_dir, ec);
-  fs::rename(staging, final_dir);
-  fsync_path(jobs_dir_, true);
+  const fs::path dir = jobs_dir_ / info.id;
+  create_dirs(dir);
+  write_file_atomic(dir / "job.json", j.dump(1, ' ', false, nlohmann::json::error_handler_t::replace));
 }
 
 void JobManager::load_existing() {
@@ -454,7 +674,8 @@ void JobManager::load_existing() {
       job->id = name;
       job->kind = j.at("kind").get<std::string>();
       job->state = state_from_string(j.at("state").get<std::string>());
-      if (!is_terminal(job->state)) {
+      const bool interrupted = !is_terminal(job->state);
+      if (interrupted) {
         job->state = JobState::kFailed;
         job->error = "interrupted by a server restart";
       } else if (j.contains("error") && j["error"].is_string()) {
@@ -469,9 +690,25 @@ void JobManager::load_existing() {
       if (j.contains("finished_unix") && j["finished_unix"].is_number())
         job->finished_unix = j["finished_unix"].get<double>();
       job->elapsed_s = j.value("elapsed_s", 0.0);
-      for (const auto& a : j.value("artifacts", nlohmann::json::array()))
-        if (a.is_string() && valid_artifact_name(a.get<std::string>()) && fs::is_regular_file(e.path() / a.get<std::string>()))
-          job->artifacts.push_back(a.get<std::string>());
+      if (!interrupted)
+        for (const auto& a : j.value("artifacts", nlohmann::json::array()))
+          if (a.is_string() && valid_artifact_name(a.get<std::string>()) &&
+              fs::is_regular_file(e.path() / a.get<std::string>()))
+            job->artifacts.push_back(a.get<std::string>());
+      job->last_used = job->finished_unix > 0 ? job->finished_unix : job->created_unix;
+      if (interrupted) {
+        // Whatever a crashed job had moved in is not a result; record the end on disk.
+        for (const auto& f : fs::directory_iterator(e.path(), ec))
+          if (f.path().filename() != "job.json") fs::remove_all(f.path(), ec);
+        job->finished_unix = unix_now();
+        try {
+          persist(snapshot(*job));
+        } catch (const StorageError& se) {
+          std::fprintf(stderr, "throwmap-server: cannot record interrupted job %s: %s\n", name.c_str(), se.what());
+        }
+      }
+      job->disk_bytes = dir_bytes(e.path());
+      disk_total_ += job->disk_bytes;
       jobs_.emplace(name, std::move(job));
     } catch (const std::exception& ex) {
       std::fprintf(stderr, "throwmap-server: skipping unreadable job %s: %s\n", name.c_str(), ex.what());
@@ -487,6 +724,7 @@ void JobManager::shutdown() {
     stopping_ = true;
     for (auto& job : queue_) {
       job->stop.request_stop();
+      job->finishing = true;
       cancelled.push_back(job);
     }
     queue_.clear();

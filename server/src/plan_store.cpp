@@ -16,7 +16,9 @@ namespace throwmap::server {
 
 PlanStore::PlanStore(fs::path data_dir, const Model& model, std::size_t capacity)
     : dir_(std::move(data_dir) / "plans"), model_(model), capacity_(capacity < 1 ? 1 : capacity) {
-  fs::create_directories(dir_);
+  std::error_code ec;
+  fs::create_directories(dir_, ec);
+  if (ec) throw StorageError("cannot create '" + dir_.string() + "': " + ec.message(), ec.value(), ec.message());
   std::random_device rd;
   id_state_ = (static_cast<std::uint64_t>(rd()) << 32) ^ rd() ^
               static_cast<std::uint64_t>(std::chrono::steady_clock::now().time_since_epoch().count());
@@ -50,6 +52,13 @@ std::shared_ptr<const StoredPlan> PlanStore::add(ThrowPlan plan, std::string srm
   s->json = to_json(plan, model_);
   s->json["srm"] = s->srm;
   s->json["created_unix"] = s->created_unix;
+  // A plan that would not load at the next start must not be accepted now (a value no
+  // JSON number holds comes out null): a bug to report, not a plan to lose silently.
+  try {
+    (void)throw_plan_from_json(s->json, model_);
+  } catch (const std::exception& e) {
+    throw std::runtime_error(std::string("the new plan does not read back: ") + e.what());
+  }
   s->plan = std::move(plan);
   std::vector<std::string> evicted;
   {

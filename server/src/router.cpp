@@ -4,6 +4,7 @@
 
 #include "throwmap/error.hpp"
 #include "throwmap/server/decode.hpp"
+#include "throwmap/server/jobs.hpp"
 
 namespace throwmap::server {
 
@@ -48,11 +49,37 @@ bool token_matches(std::string_view presented, std::string_view expected) {
   return diff == 0 && !expected.empty();
 }
 
-void Router::add(Method method, std::string pattern, std::string summary, Handler handler, bool public_route) {
+Route& Router::add(Method method, std::string pattern, std::string summary, Handler handler, bool public_route) {
   Compiled c;
   for (auto s : split_path(pattern)) c.segments.emplace_back(s);
   compiled_.push_back(std::move(c));
   routes_.push_back(Route{method, std::move(pattern), std::move(summary), std::move(handler), public_route});
+  return routes_.back();
+}
+
+Route* Router::route(Method method, std::string_view pattern) {
+  for (auto& r : routes_)
+    if (r.method == method && r.pattern == pattern) return &r;
+  return nullptr;
+}
+
+const Route* Router::find(Request& req) const {
+  try {
+    split_target(req.target, req.path, req.query);
+  } catch (const std::exception&) {
+    return nullptr;
+  }
+  const auto segs = split_path(req.path);
+  const Method want = req.method == Method::kHead ? Method::kGet : req.method;
+  for (std::size_t i = 0; i < routes_.size(); ++i)
+    if (routes_[i].method == want && match(compiled_[i], segs, req)) return &routes_[i];
+  return nullptr;
+}
+
+bool Router::runs_on_worker(Request& req) const {
+  if (const Route* r = find(req)) return r->worker;
+  // Static files are read from disk.
+  return fallback_ && (req.method == Method::kGet || req.method == Method::kHead) && req.path.rfind("/api/", 0) != 0;
 }
 
 bool Router::match(const Compiled& c, const std::vector<std::string_view>& segs, Request& req) const {
@@ -72,7 +99,11 @@ bool Router::match(const Compiled& c, const std::vector<std::string_view>& segs,
 }
 
 Response Router::dispatch(Request& req, const std::string& token) const {
-  try {
+  return guarded([&] { return dispatch_unguarded(req, token); }, req);
+}
+
+Response Router::dispatch_unguarded(Request& req, const std::string& token) const {
+  {
     split_target(req.target, req.path, req.query);
     const auto segs = split_path(req.path);
     const Method want = req.method == Method::kHead ? Method::kGet : req.method;
@@ -109,7 +140,16 @@ Response Router::dispatch(Request& req, const std::string& token) const {
     }
     if (!token.empty() && !found->public_route) {
       std::string presented = bearer_of(req.authorization);
-      if (presented.empty()) presented = req.query_value("access_token").value_or("");
+      const auto from_query = req.query_value("access_token");
+      if (presented.empty() && from_query && !found->query_token) {
+        ApiError e(401, "unauthorized",
+                   "a token in the query string is accepted only on event streams and downloads; send "
+                   "Authorization: Bearer <token>",
+                   "access_token");
+        e.headers.emplace_back("WWW-Authenticate", "Bearer");
+        throw e;
+      }
+      if (presented.empty()) presented = from_query.value_or("");
       if (!token_matches(presented, token)) {
         ApiError e(401, "unauthorized", presented.empty() ? "a bearer token is required" : "wrong bearer token",
                    "Authorization");
@@ -118,8 +158,19 @@ Response Router::dispatch(Request& req, const std::string& token) const {
       }
     }
     return found->handler(req);
+  }
+}
+
+Response Router::guarded(const std::function<Response()>& fn, const Request& req) const {
+  try {
+    return fn();
   } catch (const ApiError& e) {
     return error_response(e);
+  } catch (const StorageError& e) {
+    std::fprintf(stderr, "throwmap-server: storage failure on %s %s: %s\n", to_string(req.method), req.path.c_str(),
+                 e.what());
+    if (storage_observer_) storage_observer_(e);
+    return error_response(storage_error_response(e));
   } catch (const InputError& e) {
     return error_response(422, "invalid_value", e.rule(), e.field());
   } catch (const nlohmann::json::exception& e) {

@@ -7,9 +7,17 @@ namespace throwmap::server {
 void add_meta_routes(App& app, Router& r) {
   r.add(Method::kGet, "/api/health", "Liveness and job queue load",
         [&app](Request&) {
-          return Response::json({{"status", "ok"},
-                                 {"uptime_s", app.uptime_s()},
-                                 {"jobs", {{"queued", app.jobs().queued()}, {"running", app.jobs().running()}}}});
+          const App::StorageStatus st = app.storage_status();
+          nlohmann::json j = {{"status", st.ok ? "ok" : "degraded"},
+                              {"uptime_s", app.uptime_s()},
+                              {"jobs",
+                               {{"queued", app.jobs().queued()},
+                                {"running", app.jobs().running()},
+                                {"stored", app.jobs().stored()},
+                                {"disk_bytes", app.jobs().disk_bytes()}}},
+                              {"storage", {{"ok", st.ok}, {"free_bytes", st.free_bytes}}}};
+          j["reason"] = st.ok ? nlohmann::json(nullptr) : nlohmann::json(st.reason);
+          return Response::json(j);
         },
         true);
   r.add(Method::kGet, "/api/version", "Server, API and model versions",

@@ -5,10 +5,12 @@
 // "default" in its parameters, started by the first plan that needs it and reused (also
 // after a restart) while it exists. The plan records the map's id either way.
 #include <atomic>
+#include <cmath>
 #include <list>
 #include <mutex>
 
 #include "collision_entry.hpp"
+#include "job_wait.hpp"
 #include "json_util.hpp"
 #include "srm_jobs.hpp"
 #include "throwmap/actuator_limits.hpp"
@@ -37,6 +39,7 @@ struct PlanningContext {
   ActuatorLimits limits;
   std::mutex pool_mutex;
   std::vector<std::unique_ptr<ThrowPlanner>> pool;
+  JobManager::Pin pin;  // the map stays while a planner may use it
 
   std::unique_ptr<ThrowPlanner> acquire() {
     {
@@ -103,16 +106,16 @@ class Planning {
 
  private:
  public:
-  // The id of the built default map: the newest done job marked default with today's
-  // sample count, else a new build (the request waits for it; concurrent first plans share it).
-  std::string default_map() {
+  // The default map's job: the newest done job marked default with today's sample count
+  // (second: true), else the one building, else a new build (concurrent first plans share it).
+  std::pair<std::string, bool> default_map() {
     std::lock_guard lock(default_mutex_);
     const Model& m = app_.model();
     const auto samples = static_cast<long long>(app_.config().default_srm_samples);
     std::optional<std::string> pending;
     for (const JobInfo& j : app_.jobs().list("srm")) {
       if (!j.params.value("default", false) || j.params.value("samples", 0LL) != samples) continue;
-      if (j.state == JobState::kDone) return j.id;
+      if (j.state == JobState::kDone) return {j.id, true};
       if (!is_terminal(j.state) && !pending) pending = j.id;
     }
     if (!pending) {
@@ -131,14 +134,7 @@ class Planning {
                                {{"chain_base", r.chain_base}, {"chain_tip", r.chain_tip}, {"active_joints", r.active_joints},
                                 {"samples", samples}, {"seed", 1}, {"default", true}});
     }
-    const auto info = app_.jobs().wait_for_end(*pending, std::chrono::minutes(2));
-    if (!info || info->state != JobState::kDone)
-      throw ApiError(503, "unavailable",
-                     "the default map (job " + *pending + ") is " +
-                         (info ? std::string(to_string(info->state)) + (info->error.empty() ? "" : ": " + info->error)
-                               : std::string("gone")),
-                     "srm");
-    return *pending;
+    return {*pending, false};
   }
 
  private:
@@ -151,7 +147,8 @@ class Planning {
     if (!path) throw ApiError(404, "not_found", "the map file of '" + id + "' is missing", "srm");
     auto ctx = std::make_shared<PlanningContext>();
     ctx->srm = id;
-    ctx->map = std::make_shared<const SparseReachableMap>(load_srm(*path));
+    ctx->pin = app_.jobs().pin(id);
+    ctx->map = load_stored_map(*path, id);
     const std::string mode = info->params.value("mode", std::string("proxy"));
     ctx->world = app_.collision(mode).world.get();
     return ctx;
@@ -229,6 +226,23 @@ nlohmann::json feasibility_json(const ThrowPlan& p, const nlohmann::json& stored
           {"violations", std::move(violations)}};
 }
 
+// Bounds the planner's own checks leave open: a target 1e155 m away is "valid" to the
+// ballistics, gives a release speed no double holds and a plan that does not read back.
+// A throwing robot's world is metres: 1 km bounds the target and the release point.
+void check_request_ranges(const ThrowRequest& r) {
+  constexpr double kMaxDistance = 1000.0;  // [m]
+  const auto check = [](const Vec3& v, const char* field) {
+    for (int i = 0; i < 3; ++i)
+      if (!(std::abs(v[i]) <= kMaxDistance))
+        throw ApiError(422, "invalid_value", "each coordinate must be within +-1000 m of the world origin",
+                       std::string("request.") + field + "[" + std::to_string(i) + "]");
+  };
+  check(r.p_WT, "target");
+  if (r.p_WR) check(*r.p_WR, "release_point");
+  if (!(r.gravity > 0.0 && r.gravity <= 100.0))
+    throw ApiError(422, "invalid_value", "must be in (0, 100] m/s^2", "request.gravity");
+}
+
 }  // namespace
 
 void add_plan_routes(App& app, Router& r) {
@@ -260,24 +274,54 @@ void add_plan_routes(App& app, Router& r) {
           std::string srm = get_string(body, "srm", std::string(kDefaultSrm));
           if (srm != kDefaultSrm && !JobManager::valid_id(srm))
             throw ApiError(404, "not_found", "no map '" + srm + "'", "srm");
-          Planning::Slot slot(*planning);
-          if (srm == kDefaultSrm) srm = planning->default_map();
-          const auto ctx = planning->context(srm);
-          auto planner = ctx->acquire();
-          ThrowPlan plan;
-          try {
-            plan = planner->plan(request);
-          } catch (const InputError& e) {
+          check_request_ranges(request);
+          auto run = [&app, planning, request](const std::string& map_id) {
+            Planning::Slot slot(*planning);
+            const auto ctx = planning->context(map_id);
+            auto planner = ctx->acquire();
+            ThrowPlan plan;
+            try {
+              plan = planner->plan(request);
+            } catch (const InputError& e) {
+              ctx->release(std::move(planner));
+              throw ApiError(422, "invalid_value", e.rule(), "request." + e.field());
+            }
             ctx->release(std::move(planner));
-            throw ApiError(422, "invalid_value", e.rule(), "request." + e.field());
-          }
-          ctx->release(std::move(planner));
-          const auto stored = app.plans().add(std::move(plan), srm);
-          nlohmann::json j = stored->json;
-          j["links"] = plan_links(stored->id);
-          Response res = Response::json(j, 201);
-          res.headers.emplace_back("Location", "/api/plans/" + stored->id);
-          return res;
+            const auto stored = app.plans().add(std::move(plan), map_id);
+            nlohmann::json j = stored->json;
+            j["links"] = plan_links(stored->id);
+            Response res = Response::json(j, 201);
+            res.headers.emplace_back("Location", "/api/plans/" + stored->id);
+            return res;
+          };
+          if (srm != kDefaultSrm) return run(srm);
+          const auto [map_id, built] = planning->default_map();
+          if (built) return run(map_id);
+          // The default map is still building: wait for it without holding a thread, then
+          // plan on a worker (the first plan on a fresh server).
+          Response waiting;
+          waiting.deferred = std::make_shared<JobWait>(
+              app.jobs(), map_id, std::chrono::minutes(2),
+              [&app, run, map_id](const std::optional<JobInfo>& info, bool ended) {
+                if (!ended || !info || info->state != JobState::kDone) {
+                  ApiError e(503, "unavailable",
+                             "the default map (job " + map_id + ") is " +
+                                 (info ? std::string(to_string(info->state)) + (info->error.empty() ? "" : ": " + info->error)
+                                       : std::string("gone")),
+                             "srm");
+                  e.headers.emplace_back("Retry-After", "10");
+                  return error_response(e);
+                }
+                Response next;
+                next.on_worker = [&app, run, map_id] {
+                  Request log;
+                  log.method = Method::kPost;
+                  log.target = log.path = "/api/plans";
+                  return app.router().guarded([&] { return run(map_id); }, log);
+                };
+                return next;
+              });
+          return waiting;
         });
 
   r.add(Method::kGet, "/api/plans", "Plans, newest first (summaries)", [&app](Request&) {

@@ -6,6 +6,7 @@
 #include <mutex>
 
 #include "lru_cache.hpp"
+#include "srm_jobs.hpp"
 #include "throwmap/render/render_request.hpp"
 #include "throwmap/server/app.hpp"
 #include "throwmap/srm_file.hpp"
@@ -36,7 +37,7 @@ class RenderState {
     return maps_.get(id, [&] {
       const auto path = jobs.artifact(id, "map.srm");
       if (!path) throw ApiError(404, "not_found", "the map file of '" + id + "' is missing", "srm");
-      return std::make_shared<const SparseReachableMap>(load_srm(*path));
+      return load_stored_map(*path, id);
     });
   }
 

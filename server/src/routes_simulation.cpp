@@ -6,6 +6,7 @@
 #include <list>
 #include <mutex>
 
+#include "job_wait.hpp"
 #include "json_util.hpp"
 #include "lru_cache.hpp"
 #include "throwmap/actuator_limits.hpp"
@@ -108,7 +109,10 @@ std::shared_ptr<const nlohmann::json> cached_result(LruCache<nlohmann::json>& ca
   return cache.get(id, [&] {
     const auto path = jobs.artifact(id, "result.json");
     if (!path) throw ApiError(404, "not_found", "the result of '" + id + "' is missing", "id");
-    return std::make_shared<const nlohmann::json>(nlohmann::json::parse(read_file_bytes(*path)));
+    auto j = nlohmann::json::parse(read_file_bytes(*path), nullptr, false);
+    if (j.is_discarded() || !j.is_object() || !j.contains("series"))
+      throw data_corrupt("the result of simulation '" + id + "' does not read back");
+    return std::make_shared<const nlohmann::json>(std::move(j));
   });
 }
 
@@ -218,11 +222,19 @@ void add_simulation_routes(App& app, Router& r) {
             ctx.write_artifact("series.csv", time_series_csv(res));
             return summary;
           });
-          std::optional<JobInfo> info = app.jobs().get(id);
-          if (wait_ms > 0) info = app.jobs().wait_for_end(id, std::chrono::milliseconds(wait_ms));
-          const bool ended = info && is_terminal(info->state);
-          Response res = Response::json(sim_json(*info), ended ? 201 : 202);
-          res.headers.emplace_back("Location", "/api/simulations/" + id);
+          auto answer = [id](const std::optional<JobInfo>& info, bool ended) {
+            if (!info) throw ApiError(404, "not_found", "the simulation '" + id + "' was deleted while it ran", "id");
+            Response res = Response::json(sim_json(*info), ended ? 201 : 202);
+            res.headers.emplace_back("Location", "/api/simulations/" + id);
+            return res;
+          };
+          if (wait_ms == 0) {
+            const auto info = app.jobs().get(id);
+            return answer(info, info && is_terminal(info->state));
+          }
+          // The wait holds no thread: the session polls (a 10 s wait must not stall /api/health).
+          Response res;
+          res.deferred = std::make_shared<JobWait>(app.jobs(), id, std::chrono::milliseconds(wait_ms), answer);
           return res;
         });
 

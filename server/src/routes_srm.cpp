@@ -3,6 +3,7 @@
 // Artifacts of a built map: map.srm (the core file format), points.f32 (x y z float32
 // per point, base frame, little-endian: served as is) and summary.json.
 #include <bit>
+#include <cstdio>
 #include <limits>
 #include <list>
 #include <mutex>
@@ -11,6 +12,7 @@
 #include "json_util.hpp"
 #include "lru_cache.hpp"
 #include "srm_jobs.hpp"
+#include "throwmap/chain.hpp"
 #include "throwmap/server/app.hpp"
 #include "throwmap/sparse_reachable_map.hpp"
 #include "throwmap/srm_export.hpp"
@@ -64,6 +66,21 @@ SrmRequest decode_srm_request(const nlohmann::json& body, const App& app) {
   r.samples = static_cast<std::uint64_t>(
       get_integer(body, "samples", 1, static_cast<long long>(app.config().max_srm_samples)));
   r.seed = static_cast<std::uint64_t>(get_integer(body, "seed", 0, std::numeric_limits<long long>::max(), 0));
+  // A joint outside base -> tip would be accepted and sampled as a constant: a
+  // degenerate map. Refused here, naming the joint.
+  if (!r.active_joints.empty()) {
+    const Model& m = app.model();
+    const Chain chain = make_chain(m, r.chain_base, r.chain_tip);  // InputError (422) on unknown links
+    for (std::size_t i = 0; i < r.active_joints.size(); ++i) {
+      const std::string& name = r.active_joints[i];
+      bool in_chain = false;
+      for (int j : chain.joints) in_chain = in_chain || m.joints[static_cast<std::size_t>(j)].name == name;
+      if (!in_chain)
+        throw ApiError(422, "invalid_value",
+                       "'" + name + "' is not a joint of the chain " + r.chain_base + " -> " + r.chain_tip,
+                       "active_joints[" + std::to_string(i) + "]");
+    }
+  }
   return r;
 }
 
@@ -74,7 +91,7 @@ std::shared_ptr<const SparseReachableMap> cached_map(LruCache<SparseReachableMap
   return cache.get(id, [&] {
     const auto path = jobs.artifact(id, "map.srm");
     if (!path) throw ApiError(404, "not_found", "the map file of '" + id + "' is missing", "id");
-    return std::make_shared<const SparseReachableMap>(load_srm(*path));
+    return load_stored_map(*path, id);
   });
 }
 
@@ -82,7 +99,14 @@ std::shared_ptr<const std::string> cached_points(LruCache<std::string>& cache, J
   return cache.get(id, [&] {
     const auto path = jobs.artifact(id, "points.f32");
     if (!path) throw ApiError(404, "not_found", "the points of '" + id + "' are missing", "id");
-    return std::make_shared<const std::string>(read_file_bytes(*path));
+    auto bytes = std::make_shared<const std::string>(read_file_bytes(*path));
+    // The job recorded how many points it wrote: a torn or truncated file is not served.
+    const auto info = jobs.get(id);
+    const auto want = info && info->result.is_object() ? info->result.value("points", std::uint64_t{0}) : 0;
+    if (bytes->size() % 12 != 0 || (want > 0 && bytes->size() != want * 12))
+      throw data_corrupt("the points of map '" + id + "' do not read back (" + std::to_string(bytes->size()) +
+                         " bytes for " + std::to_string(want) + " points)");
+    return bytes;
   });
 }
 
@@ -113,6 +137,18 @@ int axis_from_query(const Request& req) {
 }
 
 }  // namespace
+
+std::shared_ptr<const SparseReachableMap> load_stored_map(const std::filesystem::path& path, const std::string& id) {
+  try {
+    return std::make_shared<const SparseReachableMap>(load_srm(path));
+  } catch (const StorageError&) {
+    throw;
+  } catch (const std::exception& e) {
+    // InputError from the reader names the path as its field: log it, do not send it.
+    std::fprintf(stderr, "throwmap-server: map %s does not read back: %s\n", id.c_str(), e.what());
+    throw data_corrupt("the map file of '" + id + "' does not read back");
+  }
+}
 
 std::string submit_srm_job(App& app, const SrmRequest& request, const std::string& mode, nlohmann::json params_in) {
   auto& entry = app.collision(mode);

@@ -26,8 +26,14 @@ void add_serve_flags(CLI::App& cmd, ServeOptions& o, bool with_model, bool with_
   cmd.add_option("--port", o.server.port, "TCP port (0: any free port)")->capture_default_str();
   cmd.add_option("--data-dir", o.app.data_dir, "Where jobs and their results are stored")->capture_default_str();
   cmd.add_option("--static-dir", o.static_dir, "Front-end files to serve (default: web/dist, else web/)");
-  cmd.add_option("--token", o.app.token, "Bearer token required on /api (also from THROWMAP_TOKEN)")
+  cmd.add_option("--token", o.app.token,
+                 "Bearer token required on /api (also from THROWMAP_TOKEN; on the command line it is visible to "
+                 "other users in the process list: prefer --token-file)")
       ->envname("THROWMAP_TOKEN");
+  cmd.add_option("--token-file", o.token_file, "Read the bearer token from this file (first line; overrides --token)");
+  cmd.add_option("--allowed-host", o.server.allowed_hosts,
+                 "Host header the server answers to besides 127.0.0.1/localhost/[::1] (NAME or NAME:PORT; repeatable; "
+                 "for a non-loopback bind)");
   if (with_model)
     cmd.add_option("--model", o.app.model_path, "URDF of the robot (default: the embedded Hubo KHR-4)");
   if (with_threads)
@@ -44,10 +50,37 @@ void add_serve_flags(CLI::App& cmd, ServeOptions& o, bool with_model, bool with_
   cmd.add_option("--max-connections", o.server.max_connections, "Open connections before new ones get 503")
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
+  cmd.add_option("--max-connections-per-client", o.server.max_connections_per_client,
+                 "Open connections one client address may hold")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
   cmd.add_option_function<int>(
          "--request-timeout", [&o](int s) { o.server.request_timeout = std::chrono::seconds(s); },
-         "Seconds to read a request or write a response")
+         "Seconds to read a request body or write a response (default 30)")
       ->check(CLI::Range(1, 3600));
+  cmd.add_option_function<int>(
+         "--header-timeout", [&o](int s) { o.server.header_timeout = std::chrono::seconds(s); },
+         "Seconds for a request's header to arrive once it starts (then 408; default 10)")
+      ->check(CLI::Range(1, 3600));
+  cmd.add_option_function<int>(
+         "--idle-timeout", [&o](int s) { o.server.idle_timeout = std::chrono::seconds(s); },
+         "Seconds a keep-alive connection may wait for its next request (default 15)")
+      ->check(CLI::Range(1, 3600));
+  cmd.add_option("--worker-threads", o.server.worker_threads,
+                 "Threads for slow requests: plans, renders, exports (0: all cores)")
+      ->check(CLI::Range(0, 256))
+      ->capture_default_str();
+  cmd.add_option("--max-jobs", o.app.jobs.max_stored, "Jobs kept; past it the least recently used ended one is deleted")
+      ->check(CLI::Range(std::size_t{1}, std::size_t{100000}))
+      ->capture_default_str();
+  cmd.add_option_function<double>(
+         "--job-max-age", [&o](double h) { o.app.jobs.max_age = std::chrono::seconds(static_cast<long long>(h * 3600)); },
+         "Hours an ended job is kept unused (0: no limit; default 0)")
+      ->check(CLI::Range(0.0, 1e6));
+  cmd.add_option_function<std::uint64_t>(
+         "--job-disk-quota", [&o](std::uint64_t mib) { o.app.jobs.max_disk_bytes = mib << 20; },
+         "MiB all stored jobs may use; least recently used ones go first (0: no quota; default 10240)")
+      ->check(CLI::Range(std::uint64_t{0}, std::uint64_t{1} << 30));
   cmd.add_option("--max-samples", o.app.max_srm_samples, "Largest SRM build request [samples]")
       ->check(CLI::Range(std::uint64_t{1}, std::uint64_t{50'000'000}))
       ->capture_default_str();
@@ -56,8 +89,27 @@ void add_serve_flags(CLI::App& cmd, ServeOptions& o, bool with_model, bool with_
   cmd.add_option("--port-file", o.port_file, "Write the bound port to this file once listening");
 }
 
+namespace {
+
+std::string read_token_file(const std::string& path) {
+  std::string text;
+  try {
+    text = read_file_bytes(path);
+  } catch (const std::exception&) {
+    throw InputError("--token-file", "cannot read '" + path + "'");
+  }
+  const std::size_t end = text.find_first_of("\r\n");
+  std::string token = text.substr(0, end);
+  while (!token.empty() && (token.back() == ' ' || token.back() == '\t')) token.pop_back();
+  if (token.empty()) throw InputError("--token-file", "'" + path + "' holds no token on its first line");
+  return token;
+}
+
+}  // namespace
+
 int run_server(ServeOptions o) {
   try {
+    if (!o.token_file.empty()) o.app.token = read_token_file(o.token_file);
     o.server.threads = resolve_threads(o.server.threads);
     o.app.static_dir = o.static_dir.empty() ? default_static_dir(THROWMAP_WEB_DIR) : std::filesystem::path(o.static_dir);
     if (o.static_dir.empty() && o.app.static_dir.empty()) {

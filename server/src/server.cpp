@@ -6,12 +6,14 @@
 #include <boost/asio/signal_set.hpp>
 #include <boost/asio/steady_timer.hpp>
 #include <boost/asio/strand.hpp>
+#include <boost/asio/thread_pool.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 #include <boost/beast/version.hpp>
 #include <atomic>
 #include <cstdio>
 #include <list>
+#include <map>
 #include <optional>
 #include <thread>
 
@@ -28,6 +30,65 @@ namespace {
 
 const std::string kServerName = std::string("throwmap/") + THROWMAP_VERSION;
 
+std::string lower(std::string_view s) {
+  std::string out(s);
+  for (char& c : out) c = static_cast<char>(c >= 'A' && c <= 'Z' ? c - 'A' + 'a' : c);
+  return out;
+}
+
+// "name:port" -> ("name", "port"); "[::1]:8080" -> ("[::1]", "8080"); no port -> "".
+std::pair<std::string, std::string> split_host_port(const std::string& h) {
+  const std::size_t colon = h.rfind(':');
+  if (colon == std::string::npos) return {h, {}};
+  if (h.front() == '[' && h.find(']') > colon) return {h, {}};  // "[::1]" alone
+  if (h.front() != '[' && h.find(':') != colon) return {h, {}};  // a bare IPv6 address
+  return {h.substr(0, colon), h.substr(colon + 1)};
+}
+
+// The Host form of a bind address: IPv6 in brackets.
+std::string host_form(const std::string& bind) {
+  boost::system::error_code ec;
+  const auto addr = net::ip::make_address(bind, ec);
+  if (!ec && addr.is_v6()) return "[" + lower(bind) + "]";
+  return lower(bind);
+}
+
+bool host_allowed(const std::string& host_header, const HostPolicy& p) {
+  if (host_header.empty()) return false;
+  const std::string host = lower(host_header);
+  const auto [name, port] = split_host_port(host);
+  const std::string bound = std::to_string(p.port);
+  const bool port_ok = port == bound || (port.empty() && p.port == 80);
+  for (const char* n : {"127.0.0.1", "localhost", "[::1]"})
+    if (name == n) return port_ok;
+  // The bound address itself (192.168.1.4, 127.1.2.3), never 0.0.0.0 / ::, which some
+  // browsers send to the local machine.
+  boost::system::error_code ec;
+  const auto bound_addr = net::ip::make_address(p.bind_host, ec);
+  if (!ec && !bound_addr.is_unspecified() && name == host_form(p.bind_host)) return port_ok;
+  for (const auto& a : p.allowed_hosts) {
+    const std::string want = lower(a);
+    const auto [wname, wport] = split_host_port(want);
+    if (name == wname && (wport.empty() || wport == port)) return true;
+  }
+  return false;
+}
+
+// The fixed answer when every connection is busy.
+const std::string& overloaded_reply() {
+  static const std::string reply = [] {
+    const std::string body = R"({"error":"overloaded","detail":"too many open connections; retry","field":null})";
+    return "HTTP/1.1 503 Service Unavailable\r\nContent-Type: application/json\r\nConnection: close\r\nRetry-After: 1\r\n"
+           "Content-Length: " +
+           std::to_string(body.size()) + "\r\n\r\n" + body;
+  }();
+  return reply;
+}
+
+double steady_seconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
 }  // namespace
 
 bool is_loopback_host(const std::string& host) {
@@ -37,36 +98,88 @@ bool is_loopback_host(const std::string& host) {
   return !ec && addr.is_loopback();
 }
 
+std::optional<ApiError> check_request_source(const Request& req, const HostPolicy& policy) {
+  if (!host_allowed(req.host, policy)) {
+    if (req.host.empty()) return ApiError(400, "bad_request", "the request has no Host header", "Host");
+    return ApiError(403, "host_not_allowed",
+                    "this server does not answer to the host '" + req.host +
+                        "' (a DNS-rebinding guard); use 127.0.0.1, localhost or [::1] with its port" +
+                        (is_loopback_host(policy.bind_host) ? std::string()
+                                                             : std::string(", or start it with --allowed-host NAME")),
+                    "Host");
+  }
+  if (!req.origin.empty()) {
+    const std::string o = lower(req.origin);
+    const std::string h = lower(req.host);
+    if (o != "http://" + h && o != "https://" + h)
+      return ApiError(403, "cross_origin", "requests from the origin '" + req.origin + "' are refused; only the page this server serves may call it",
+                      "Origin");
+  }
+  if (lower(req.sec_fetch_site) == "cross-site") {
+    std::string path = req.target.substr(0, req.target.find('?'));
+    const bool navigation = (req.method == Method::kGet || req.method == Method::kHead) &&
+                            lower(req.sec_fetch_mode) == "navigate" && path.rfind("/api", 0) != 0;
+    if (!navigation)
+      return ApiError(403, "cross_origin", "cross-site requests are refused (Sec-Fetch-Site: cross-site)",
+                      "Sec-Fetch-Site");
+  }
+  return std::nullopt;
+}
+
 class Session;
 
 struct Server::Impl {
   App& app;
   ServerConfig config;
+  HostPolicy policy;
   // Declared before ioc: sessions still queued in ioc decrement it while ioc is destroyed.
   std::atomic<std::size_t> connections{0};
   std::atomic<bool> stopping{false};
+  std::atomic<std::size_t> queued_work{0};
   std::mutex sessions_mutex;
   std::list<std::weak_ptr<Session>> sessions;
+  std::map<net::ip::address, std::size_t> per_client;  // open connections by remote address
   net::io_context ioc;
   tcp::acceptor acceptor;
   net::signal_set signals;
   std::optional<net::steady_timer> drain_timer;
+  // After ioc: destroyed (joined) first, so no worker posts into a dead io_context.
+  net::thread_pool workers;
+
+  static int worker_count(int n) {
+    if (n > 0) return n;
+    const unsigned hw = std::thread::hardware_concurrency();
+    return hw == 0 ? 2 : static_cast<int>(hw);
+  }
 
   Impl(App& a, ServerConfig c)
       : app(a), config(std::move(c)), ioc(config.threads < 1 ? 1 : config.threads), acceptor(net::make_strand(ioc)),
-        signals(ioc) {}
+        signals(ioc), workers(static_cast<std::size_t>(worker_count(config.worker_threads))) {}
 
   void do_accept();
   void on_accept(beast::error_code ec, tcp::socket socket);
   void begin_stop();
   void drain(std::chrono::steady_clock::time_point deadline);
+  void release_client(const net::ip::address& addr) {
+    std::lock_guard lock(sessions_mutex);
+    const auto it = per_client.find(addr);
+    if (it != per_client.end() && --it->second == 0) per_client.erase(it);
+  }
 };
 
 // One connection: read a request, dispatch, write the response, repeat while keep-alive.
 class Session : public std::enable_shared_from_this<Session> {
  public:
-  Session(tcp::socket&& socket, Server::Impl& server) : stream_(std::move(socket)), server_(server) {}
-  ~Session() { server_.connections.fetch_sub(1); }
+  enum Phase { kIdle = 0, kHeader = 1, kBusy = 2 };
+
+  Session(tcp::socket&& socket, Server::Impl& server, net::ip::address remote)
+      : stream_(std::move(socket)), server_(server), remote_(std::move(remote)), read_timer_(stream_.get_executor()) {
+    phase_since_ = steady_seconds();
+  }
+  ~Session() {
+    server_.release_client(remote_);
+    server_.connections.fetch_sub(1);
+  }
 
   void start() {
     net::dispatch(stream_.get_executor(), beast::bind_front_handler(&Session::do_read, shared_from_this()));
@@ -75,31 +188,76 @@ class Session : public std::enable_shared_from_this<Session> {
   // Called on shutdown: an idle connection closes now, a busy one after its response.
   void stop() {
     net::dispatch(stream_.get_executor(), [self = shared_from_this()] {
-      if (!self->busy_) self->close();
+      if (self->phase_ != kBusy) self->close();
+    });
+  }
+  // Called when a new connection needs this one's slot: closes unless it got busy meanwhile.
+  void evict() {
+    net::dispatch(stream_.get_executor(), [self = shared_from_this()] {
+      if (self->phase_ != kBusy) self->close();
     });
   }
 
+  Phase phase() const { return static_cast<Phase>(phase_.load()); }
+  double phase_since() const { return phase_since_.load(); }
+  const net::ip::address& remote() const { return remote_; }
+
  private:
+  void set_phase(Phase p) {
+    phase_ = p;
+    phase_since_ = steady_seconds();
+  }
+
+  // Own timer for reads (the tcp_stream's deadline would close the socket before a 408
+  // could be sent): on expiry it cancels the read, which then answers or closes.
+  void arm_read_timer(std::chrono::seconds after) {
+    timed_out_ = false;
+    read_timer_.expires_after(after);
+    read_timer_.async_wait([self = shared_from_this()](beast::error_code ec) {
+      if (ec) return;  // cancelled: the read finished first
+      self->timed_out_ = true;
+      beast::error_code cec;
+      self->stream_.socket().cancel(cec);
+    });
+  }
+
   void do_read() {
     if (server_.stopping) return close();
-    busy_ = false;
+    set_phase(kIdle);
     parser_.emplace();
     parser_->body_limit(server_.config.max_body_bytes);
     parser_->header_limit(static_cast<std::uint32_t>(server_.config.max_header_bytes));
-    stream_.expires_after(server_.config.request_timeout);
+    stream_.expires_never();
+    if (buffer_.size() > 0) return read_header();  // a pipelined request is already here
+    // Wait for the first byte of the next request with the idle timeout.
+    arm_read_timer(server_.config.idle_timeout);
+    stream_.socket().async_read_some(buffer_.prepare(4096), [self = shared_from_this()](beast::error_code ec, std::size_t n) {
+      self->read_timer_.cancel();
+      if (ec || n == 0) return self->close();  // idle past the timeout, or the client left
+      self->buffer_.commit(n);
+      self->read_header();
+    });
+  }
+
+  void read_header() {
+    set_phase(kHeader);
+    arm_read_timer(server_.config.header_timeout);
     http::async_read_header(stream_, buffer_, *parser_,
                             beast::bind_front_handler(&Session::on_header, shared_from_this()));
   }
 
   void on_header(beast::error_code ec, std::size_t) {
+    read_timer_.cancel();
     if (ec) return on_read_error(ec);
-    busy_ = true;
+    set_phase(kBusy);
     const auto& req = parser_->get();
     if (beast::iequals(req[http::field::expect], "100-continue")) {
       // curl waits a second for this before sending a body over 1 KiB.
       auto cont = std::make_shared<http::response<http::empty_body>>(http::status::continue_, req.version());
+      stream_.expires_after(server_.config.request_timeout);
       http::async_write(stream_, *cont, [self = shared_from_this(), cont](beast::error_code wec, std::size_t) {
         if (wec) return self->close();
+        self->stream_.expires_never();
         self->read_body();
       });
       return;
@@ -109,15 +267,21 @@ class Session : public std::enable_shared_from_this<Session> {
 
   void read_body() {
     if (parser_->is_done()) return on_read({}, 0);
+    arm_read_timer(server_.config.request_timeout);
     http::async_read(stream_, buffer_, *parser_, beast::bind_front_handler(&Session::on_read, shared_from_this()));
   }
 
   void on_read_error(beast::error_code ec) {
+    if (timed_out_ && ec == net::error::operation_aborted) {
+      // Part of a request arrived and the rest did not in time.
+      set_phase(kBusy);
+      return send(error_response(408, "timeout", "the request did not arrive in time"), false, false, 11);
+    }
     if (ec == http::error::end_of_stream || ec == net::error::operation_aborted || ec == beast::error::timeout ||
         ec == net::error::connection_reset || ec == net::error::eof)
       return close();
     // A malformed or oversized request: answer once, then close (the stream is out of sync).
-    busy_ = true;
+    set_phase(kBusy);
     Response res;
     if (ec == http::error::body_limit)
       res = error_response(413, "too_large",
@@ -130,24 +294,99 @@ class Session : public std::enable_shared_from_this<Session> {
   }
 
   void on_read(beast::error_code ec, std::size_t) {
+    read_timer_.cancel();
     if (ec) return on_read_error(ec);
     auto& breq = parser_->get();
     Request req;
     req.method = method_from_string(std::string_view(breq.method_string().data(), breq.method_string().size()));
     req.target.assign(breq.target().data(), breq.target().size());
     req.body = std::move(breq.body());
-    auto copy_field = [&](http::field f, std::string& out) {
+    auto copy_field = [&](auto f, std::string& out) {
       const auto it = breq.find(f);
       if (it != breq.end()) out.assign(it->value().data(), it->value().size());
     };
     copy_field(http::field::authorization, req.authorization);
     copy_field(http::field::content_type, req.content_type);
     copy_field(http::field::if_none_match, req.if_none_match);
+    copy_field(http::field::host, req.host);
+    copy_field(http::field::origin, req.origin);
+    copy_field("Sec-Fetch-Site", req.sec_fetch_site);
+    copy_field("Sec-Fetch-Mode", req.sec_fetch_mode);
     const bool keep_alive = breq.keep_alive();
     const unsigned version = breq.version();
-    Response res = server_.app.router().dispatch(req, server_.app.config().token);
-    if (res.events) return start_events(std::move(res), version);
-    send(std::move(res), keep_alive, req.method == Method::kHead, version);
+    const bool head = req.method == Method::kHead;
+    if (auto refused = check_request_source(req, server_.policy)) return send(error_response(*refused), false, head, version);
+    if (server_.app.router().runs_on_worker(req)) {
+      auto shared_req = std::make_shared<Request>(std::move(req));
+      Response work;
+      work.on_worker = [this, shared_req] { return server_.app.router().dispatch(*shared_req, server_.app.config().token); };
+      return deliver(std::move(work), keep_alive, head, version);
+    }
+    deliver(server_.app.router().dispatch(req, server_.app.config().token), keep_alive, head, version);
+  }
+
+  // Runs `fn` on the worker pool and delivers what it returns on this session's strand.
+  void run_on_worker(std::function<Response()> fn, bool keep_alive, bool head, unsigned version) {
+    if (server_.queued_work.fetch_add(1) >= server_.config.max_queued_work) {
+      server_.queued_work.fetch_sub(1);
+      Response busy = error_response(503, "busy", "the server's workers are all busy; retry shortly");
+      busy.headers.emplace_back("Retry-After", "1");
+      return send(std::move(busy), keep_alive, head, version);
+    }
+    net::post(server_.workers, [self = shared_from_this(), fn = std::move(fn), keep_alive, version, head]() mutable {
+      Response res;
+      try {
+        res = fn();
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "throwmap-server: worker task failed: %s\n", e.what());
+        res = error_response(500, "internal_error", "the server hit a bug; the request was not completed");
+      }
+      self->server_.queued_work.fetch_sub(1);
+      net::post(self->stream_.get_executor(), [self, res = std::move(res), keep_alive, version, head]() mutable {
+        self->deliver(std::move(res), keep_alive, head, version);
+      });
+    });
+  }
+
+  void deliver(Response res, bool keep_alive, bool head, unsigned version) {
+    if (res.on_worker) return run_on_worker(std::move(res.on_worker), keep_alive, head, version);
+    if (res.deferred) {
+      deferred_ = std::move(res.deferred);
+      deferred_started_ = std::chrono::steady_clock::now();
+      return poll_deferred(keep_alive, head, version);
+    }
+    if (res.events) {
+      if (head) {  // the header of the stream, no body
+        res.events.reset();
+        res.body.clear();
+        return send(std::move(res), false, true, version);
+      }
+      return start_events(std::move(res), version);
+    }
+    send(std::move(res), keep_alive, head, version);
+  }
+
+  // A response waiting for a job: polled on a timer, the I/O thread stays free.
+  void poll_deferred(bool keep_alive, bool head, unsigned version) {
+    std::optional<Response> ready;
+    try {
+      const bool final = std::chrono::steady_clock::now() - deferred_started_ > std::chrono::minutes(5);
+      ready = deferred_->poll(final);
+      if (!ready && final) ready = error_response(500, "internal_error", "the response never became ready");
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "throwmap-server: deferred response failed: %s\n", e.what());
+      ready = error_response(500, "internal_error", "the server hit a bug; the request was not completed");
+    }
+    if (ready) {
+      deferred_.reset();
+      return deliver(std::move(*ready), keep_alive, head, version);
+    }
+    if (!timer_) timer_.emplace(stream_.get_executor());
+    timer_->expires_after(std::chrono::milliseconds(5));
+    timer_->async_wait([self = shared_from_this(), keep_alive, head, version](beast::error_code ec) {
+      if (ec) return self->close();
+      self->poll_deferred(keep_alive, head, version);
+    });
   }
 
   // A shared buffer: header first, then the caller's bytes as they are (no copy).
@@ -190,7 +429,7 @@ class Session : public std::enable_shared_from_this<Session> {
     for (auto& [k, v] : res.headers) msg->set(k, v);
     msg->keep_alive(keep_alive && !server_.stopping);
     if (head) {
-      msg->content_length(res.body.size());
+      if (!no_body) msg->content_length(res.body.size());
     } else if (!no_body) {
       msg->body() = std::move(res.body);
       msg->prepare_payload();
@@ -214,7 +453,7 @@ class Session : public std::enable_shared_from_this<Session> {
     stream_.expires_after(server_.config.request_timeout);
     http::async_write_header(stream_, *sr, [self = shared_from_this(), head, sr](beast::error_code ec, std::size_t) {
       if (ec) return self->close();
-      self->timer_.emplace(self->stream_.get_executor());
+      if (!self->timer_) self->timer_.emplace(self->stream_.get_executor());
       self->poll_events();
     });
   }
@@ -254,16 +493,23 @@ class Session : public std::enable_shared_from_this<Session> {
     stream_.socket().shutdown(tcp::socket::shutdown_send, ec);
     stream_.socket().close(ec);
     if (timer_) timer_->cancel();
+    read_timer_.cancel();
   }
 
   beast::tcp_stream stream_;
   Server::Impl& server_;
+  net::ip::address remote_;
   beast::flat_buffer buffer_;
   std::optional<http::request_parser<http::string_body>> parser_;
   std::shared_ptr<EventSource> events_;
+  std::shared_ptr<Deferred> deferred_;
+  std::chrono::steady_clock::time_point deferred_started_;
   std::optional<net::steady_timer> timer_;
+  net::steady_timer read_timer_;
+  bool timed_out_ = false;
   std::string event_text_;
-  bool busy_ = false;
+  std::atomic<int> phase_{kIdle};
+  std::atomic<double> phase_since_{0.0};
 };
 
 void Server::Impl::do_accept() {
@@ -277,21 +523,49 @@ void Server::Impl::on_accept(beast::error_code ec, tcp::socket socket) {
     if (ec != net::error::operation_aborted) std::fprintf(stderr, "throwmap-server: accept: %s\n", ec.message().c_str());
     return do_accept();
   }
-  if (connections.load() >= config.max_connections) {
-    static const std::string busy =
-        "HTTP/1.1 503 Service Unavailable\r\nContent-Type: application/json\r\nConnection: close\r\nRetry-After: 1\r\n"
-        "Content-Length: 81\r\n\r\n{\"error\":\"overloaded\",\"detail\":\"too many open connections; retry\",\"field\":null}";
-    beast::error_code wec;
-    socket.non_blocking(true, wec);
-    socket.write_some(net::buffer(busy), wec);
-    socket.close(wec);
-    return do_accept();
-  }
-  connections.fetch_add(1);
-  auto session = std::make_shared<Session>(std::move(socket), *this);
+  beast::error_code rec;
+  const net::ip::address remote = socket.remote_endpoint(rec).address();
+  std::shared_ptr<Session> victim;
+  bool refuse = false;
   {
     std::lock_guard lock(sessions_mutex);
     sessions.remove_if([](const std::weak_ptr<Session>& w) { return w.expired(); });
+    const std::size_t mine = per_client.count(remote) ? per_client.at(remote) : 0;
+    const bool client_full = mine >= config.max_connections_per_client;
+    const bool server_full = connections.load() >= config.max_connections;
+    if (client_full || server_full) {
+      // The oldest idle (or header-reading) connection, of this client when it is the one
+      // over its share, else of the client holding the most connections.
+      std::size_t best_count = 0;
+      double best_since = 0.0;
+      for (const auto& w : sessions) {
+        auto s = w.lock();
+        if (!s || s->phase() == Session::kBusy) continue;
+        if (client_full && s->remote() != remote) continue;
+        const std::size_t n = per_client.count(s->remote()) ? per_client.at(s->remote()) : 0;
+        const double since = s->phase_since();
+        if (!victim || n > best_count || (n == best_count && since < best_since)) {
+          victim = s;
+          best_count = n;
+          best_since = since;
+        }
+      }
+      refuse = !victim;
+    }
+    if (!refuse) ++per_client[remote];
+  }
+  if (refuse) {
+    beast::error_code wec;
+    socket.non_blocking(true, wec);
+    socket.write_some(net::buffer(overloaded_reply()), wec);
+    socket.close(wec);
+    return do_accept();
+  }
+  if (victim) victim->evict();
+  connections.fetch_add(1);
+  auto session = std::make_shared<Session>(std::move(socket), *this, remote);
+  {
+    std::lock_guard lock(sessions_mutex);
     sessions.push_back(session);
   }
   session->start();
@@ -324,6 +598,8 @@ void Server::Impl::drain(std::chrono::steady_clock::time_point deadline) {
 }
 
 Server::Server(App& app, ServerConfig config) : impl_(std::make_unique<Impl>(app, std::move(config))) {
+  impl_->policy.bind_host = impl_->config.host;
+  impl_->policy.allowed_hosts = impl_->config.allowed_hosts;
   if (!is_loopback_host(impl_->config.host) && app.config().token.empty())
     throw InputError("--host", "binding the non-loopback address '" + impl_->config.host +
                                    "' needs a bearer token (--token or THROWMAP_TOKEN)");
@@ -340,6 +616,7 @@ Server::Server(App& app, ServerConfig config) : impl_(std::make_unique<Impl>(app
   if (ec)
     throw std::runtime_error("cannot listen on " + impl_->config.host + ":" + std::to_string(impl_->config.port) + ": " +
                              ec.message());
+  impl_->policy.port = acc.local_endpoint().port();
 }
 
 Server::~Server() = default;
@@ -360,6 +637,7 @@ void Server::run() {
   for (int i = 1; i < im.config.threads; ++i) threads.emplace_back([&im] { im.ioc.run(); });
   im.ioc.run();
   for (auto& t : threads) t.join();
+  im.workers.join();  // handlers in flight finish (their responses go nowhere now)
   // Cancels running jobs at their next check and persists how each one ended.
   im.app.jobs().shutdown();
 }

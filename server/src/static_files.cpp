@@ -102,6 +102,9 @@ void add_static_routes(App& app, Router& r) {
     res.headers.emplace_back("ETag", etag);
     res.headers.emplace_back("Cache-Control", "no-cache");
     res.headers.emplace_back("X-Content-Type-Options", "nosniff");
+    // The page is never framed by another site (clickjacking).
+    res.headers.emplace_back("X-Frame-Options", "DENY");
+    res.headers.emplace_back("Content-Security-Policy", "frame-ancestors 'none'");
     return res;
   });
 }

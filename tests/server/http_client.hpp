@@ -33,7 +33,7 @@ class HttpClient {
                      const std::map<std::string, std::string>& headers = {}) {
     namespace http = boost::beast::http;
     http::request<http::string_body> req{method, target, 11};
-    req.set(http::field::host, "127.0.0.1");
+    req.set(http::field::host, "127.0.0.1:" + std::to_string(port_));
     if (!body.empty()) req.set(http::field::content_type, "application/json");
     for (const auto& [k, v] : headers) req.set(k, v);
     req.body() = body;
@@ -72,6 +72,8 @@ class HttpClient {
   }
 
   boost::beast::tcp_stream& stream() { return stream_; }
+  // The Host header value the server answers to.
+  std::string host() const { return "127.0.0.1:" + std::to_string(port_); }
 
  private:
   boost::asio::io_context ioc_;

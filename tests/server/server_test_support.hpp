@@ -59,6 +59,7 @@ inline Request make_request(Method m, std::string target, std::string body = {})
   r.method = m;
   r.target = std::move(target);
   r.body = std::move(body);
+  if (!r.body.empty()) r.content_type = "application/json";  // the only body type the server takes
   return r;
 }
 

@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "http_client.hpp"
+#include "live_server.hpp"
 #include "server_test_support.hpp"
 #include "throwmap/server/server.hpp"
 
@@ -18,31 +19,7 @@ using namespace std::chrono_literals;
 using boost::beast::http::verb;
 using test::HttpClient;
 
-// An App + Server on 127.0.0.1:0, serving on a background thread.
-class LiveServer {
- public:
-  explicit LiveServer(AppConfig app_config, ServerConfig config = {}) : app_(std::move(app_config)) {
-    config.port = 0;
-    config.handle_signals = false;
-    if (config.threads == 1) config.threads = 2;
-    server_ = std::make_unique<Server>(app_, config);
-    thread_ = std::thread([this] { server_->run(); });
-  }
-  ~LiveServer() { stop(); }
-  void stop() {
-    if (thread_.joinable()) {
-      server_->stop();
-      thread_.join();
-    }
-  }
-  std::uint16_t port() const { return server_->port(); }
-  App& app() { return app_; }
-
- private:
-  App app_;
-  std::unique_ptr<Server> server_;
-  std::thread thread_;
-};
+using test::LiveServer;
 
 nlohmann::json json_of(const test::HttpResult& r) { return nlohmann::json::parse(r.body); }
 
@@ -75,6 +52,8 @@ class Integration : public ::testing::Test {
     ServerConfig sc;
     sc.max_body_bytes = 64 << 10;
     sc.request_timeout = std::chrono::seconds(2);
+    sc.header_timeout = std::chrono::seconds(2);
+    sc.idle_timeout = std::chrono::seconds(1);
     server_ = std::make_unique<LiveServer>(c, sc);
   }
   test::TempDir data_;
@@ -148,20 +127,32 @@ TEST_F(Integration, MalformedHttpIsAnswered400AndTheServerLivesOn) {
   // An announced body over the limit is refused before it is sent.
   HttpClient c(server_->port());
   const std::string out =
-      c.raw("POST /api/robot/fk HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\nContent-Length: 99999999\r\n\r\n");
+      c.raw("POST /api/robot/fk HTTP/1.1\r\nHost: " + c.host() + "\r\nContent-Type: application/json\r\nContent-Length: 99999999\r\n\r\n");
   EXPECT_NE(out.find("413"), std::string::npos) << out;
   HttpClient h(server_->port());
   EXPECT_EQ(h.request(verb::get, "/api/health").status, 200);
 }
 
-TEST_F(Integration, SilentClientsAreDroppedAtTheDeadline) {
+TEST_F(Integration, AHeaderThatDoesNotArriveInTimeGets408) {
   HttpClient c(server_->port());
   const auto t0 = std::chrono::steady_clock::now();
   const std::string out = c.raw("GET /api/health HTTP/1.1\r\n");  // never finishes the header
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  EXPECT_TRUE(out.empty()) << out;
+  EXPECT_NE(out.find("HTTP/1.1 408"), std::string::npos) << out;
+  EXPECT_NE(out.find("\"error\":\"timeout\""), std::string::npos) << out;
   EXPECT_GT(s, 1.5);
   EXPECT_LT(s, 10.0);
+}
+
+TEST_F(Integration, AnIdleKeepAliveConnectionIsClosedSilently) {
+  HttpClient c(server_->port());
+  EXPECT_EQ(c.request(verb::get, "/api/health").status, 200);
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::string out = c.raw("");  // sends nothing, reads until the server closes
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_TRUE(out.empty()) << out;
+  EXPECT_GT(s, 0.8);  // the fixture's idle timeout is 1 s
+  EXPECT_LT(s, 5.0);
 }
 
 TEST_F(Integration, StaticFilesWithMimeTypesAndNoTraversal) {
@@ -198,7 +189,7 @@ TEST_F(Integration, JobEventsStreamOverSse) {
     return nlohmann::json{{"ok", true}};
   });
   HttpClient c(server_->port());
-  const std::string out = c.raw("GET /api/jobs/" + id + "/events HTTP/1.1\r\nHost: x\r\n\r\n");
+  const std::string out = c.raw("GET /api/jobs/" + id + "/events HTTP/1.1\r\nHost: " + c.host() + "\r\n\r\n");
   EXPECT_NE(out.find("Content-Type: text/event-stream"), std::string::npos) << out;
   EXPECT_NE(out.find("event: progress"), std::string::npos);
   EXPECT_NE(out.find("event: end"), std::string::npos);
@@ -237,18 +228,44 @@ TEST(IntegrationAuth, TokenRequiredOverTheWire) {
   EXPECT_EQ(h.request(verb::get, "/api/health").status, 200);
 }
 
-TEST(IntegrationLimits, ConnectionCapAnswers503) {
+TEST(IntegrationLimits, IdleConnectionsMakeRoomAndBusyOnesGet503WithItsExactLength) {
   test::TempDir data;
   ServerConfig sc;
   sc.max_connections = 2;
   LiveServer s(test::arm_config(data.path()), sc);
-  HttpClient a(s.port()), b(s.port());
-  EXPECT_EQ(a.request(verb::get, "/api/health").status, 200);
-  EXPECT_EQ(b.request(verb::get, "/api/health").status, 200);
+  {
+    // Two idle keep-alive connections hold the cap: a third client is served anyway
+    // (the oldest idle connection makes room).
+    HttpClient a(s.port()), b(s.port());
+    EXPECT_EQ(a.request(verb::get, "/api/health").status, 200);
+    EXPECT_EQ(b.request(verb::get, "/api/health").status, 200);
+    HttpClient c(s.port());
+    EXPECT_EQ(c.request(verb::get, "/api/health").status, 200);
+  }
+  // Two busy connections (event streams of a running job): nothing to evict, so 503,
+  // with a Content-Length that is the body's length.
+  const auto id = s.app().jobs().submit("wait", {}, [](JobContext& ctx) {
+    while (!ctx.stop_requested()) std::this_thread::sleep_for(1ms);
+    ctx.throw_if_cancelled();
+    return nlohmann::json{};
+  });
+  std::this_thread::sleep_for(300ms);  // the idle sockets above are gone
+  HttpClient e1(s.port()), e2(s.port());
+  for (HttpClient* e : {&e1, &e2}) {
+    boost::asio::write(e->stream().socket(),
+                       boost::asio::buffer("GET /api/jobs/" + id + "/events HTTP/1.1\r\nHost: " + e->host() + "\r\n\r\n"));
+  }
+  std::this_thread::sleep_for(200ms);
   HttpClient c(s.port());
-  const std::string out = c.raw("GET /api/health HTTP/1.1\r\nHost: x\r\n\r\n");
-  EXPECT_NE(out.find("503"), std::string::npos) << out;
-  EXPECT_EQ(a.request(verb::get, "/api/health").status, 200);
+  const std::string out = c.raw("GET /api/health HTTP/1.1\r\nHost: " + c.host() + "\r\n\r\n");
+  ASSERT_NE(out.find("503"), std::string::npos) << out;
+  const std::size_t cl = out.find("Content-Length: ");
+  const std::size_t sep = out.find("\r\n\r\n");
+  ASSERT_NE(cl, std::string::npos);
+  ASSERT_NE(sep, std::string::npos);
+  EXPECT_EQ(std::stoul(out.substr(cl + 16)), out.size() - sep - 4) << out;
+  EXPECT_TRUE(nlohmann::json::parse(out.substr(sep + 4)).contains("error"));
+  s.app().jobs().cancel(id);
 }
 
 TEST(IntegrationLifecycle, StopCancelsRunningJobsAndPersistsThem) {

@@ -131,13 +131,19 @@ TEST(Jobs, FullQueueIs503AndFailuresAreRecorded) {
   EXPECT_EQ(test::wait_job(jobs2, bad_input).state, JobState::kFailed);
   EXPECT_EQ(test::wait_job(jobs2, bad_input).error, "seed: no");
   EXPECT_EQ(test::wait_job(jobs2, bug).state, JobState::kFailed);
-  jobs2.submit("x", {}, counting_job(1));
+  // The store holds 3: ended jobs make room; only when all 3 are unfinished is it 429.
+  test::wait_job(jobs2, jobs2.submit("x", {}, counting_job(1)));
+  EXPECT_EQ(jobs2.stored(), 3u);
+  test::TempDir dir3;
+  JobManager jobs3(dir3.path(), JobLimits{1, 4, 3});
+  for (int i = 0; i < 3; ++i) jobs3.submit("x", {}, counting_job(100000));
   try {
-    jobs2.submit("x", {}, counting_job(1));  // the store holds 3
+    jobs3.submit("x", {}, counting_job(1));
     FAIL();
   } catch (const ApiError& e) {
     EXPECT_EQ(e.status(), 429);
   }
+  jobs3.shutdown();
 }
 
 TEST(Jobs, AtomicWriteReplacesWholeFiles) {
@@ -156,7 +162,7 @@ class JobRoutes : public ::testing::Test {
   JobRoutes() : app_(test::arm_config(dir_.path())) {}
   Response call(Method m, const std::string& target) {
     Request r = make_request(m, target);
-    return app_.router().dispatch(r);
+    return Response::settle(app_.router().dispatch(r));
   }
   test::TempDir dir_;
   App app_;

@@ -26,7 +26,7 @@ class PlanRoutes : public ::testing::Test {
   PlanRoutes() : app_(std::make_unique<App>(hubo_config(dir_.path()))) {}
   Response call(Method m, const std::string& target, const std::string& body = {}) {
     Request r = make_request(m, target, body);
-    return app_->router().dispatch(r);
+    return Response::settle(app_->router().dispatch(r));
   }
   nlohmann::json plan_preset(const std::string& extra = R"("retarget": true)") {
     const auto r = call(Method::kPost, "/api/plans", R"({"preset": "paper", "request": {)" + extra + "}}");

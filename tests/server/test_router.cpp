@@ -21,7 +21,7 @@ class RouterTest : public ::testing::Test {
   RouterTest() : app_(test::arm_config(dir_.path())) {}
   Response call(Method m, const std::string& target, const std::string& body = {}) {
     Request r = make_request(m, target, body);
-    return app_.router().dispatch(r, app_.config().token);
+    return Response::settle(app_.router().dispatch(r, app_.config().token));
   }
   test::TempDir dir_;
   App app_;
@@ -237,7 +237,8 @@ TEST(RouterAuth, BearerTokenGuardsEverythingButPublicRoutes) {
   expect_error(call("/api/robot", "Bearer s3cret-toke"), 401);
   EXPECT_EQ(call("/api/robot", "Bearer s3cret-token").status, 200);
   EXPECT_EQ(call("/api/robot", "bearer s3cret-token").status, 200);
-  EXPECT_EQ(call("/api/robot?access_token=s3cret-token", "").status, 200);
+  // Query tokens only on stream and download routes (test_hardening.cpp): not here.
+  expect_error(call("/api/robot?access_token=s3cret-token", ""), 401);
   EXPECT_EQ(call("/api/health", "").status, 200);
   EXPECT_EQ(call("/api/openapi.json", "").status, 200);
   EXPECT_TRUE(token_matches("abc", "abc"));

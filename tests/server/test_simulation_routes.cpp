@@ -29,7 +29,7 @@ class SimulationRoutes : public ::testing::Test {
   }
   Response call(Method m, const std::string& target, const std::string& body = {}) {
     Request r = make_request(m, target, body);
-    return app_.router().dispatch(r);
+    return Response::settle(app_.router().dispatch(r));
   }
   test::TempDir dir_;
   App app_;

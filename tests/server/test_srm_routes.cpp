@@ -24,7 +24,7 @@ class SrmRoutes : public ::testing::Test {
   }
   Response call(Method m, const std::string& target, const std::string& body = {}) {
     Request r = make_request(m, target, body);
-    return app_.router().dispatch(r);
+    return Response::settle(app_.router().dispatch(r));
   }
   std::string build(std::uint64_t samples) {
     const auto r = call(Method::kPost, "/api/srm",

@@ -57,6 +57,17 @@ class App {
   Router& router() { return router_; }
   double uptime_s() const;
 
+  // Storage health for /api/health: "ok", or "degraded" with the reason (the last
+  // storage failure, a data directory that does not take writes, or a nearly full disk).
+  // Probes the data directory at most every 2 s.
+  struct StorageStatus {
+    bool ok = true;
+    std::string reason;
+    std::uint64_t free_bytes = 0;
+  };
+  StorageStatus storage_status();
+  void report_storage_failure(const std::exception& e);
+
   // Prebuilt mesh buffer and its JSON index for the viewer ("visual" / "collision").
   struct MeshSet {
     nlohmann::json index;
@@ -80,6 +91,11 @@ class App {
   MeshSet collision_meshes_;
   std::mutex collision_mutex_;
   std::vector<std::shared_ptr<CollisionEntry>> collision_worlds_;  // shared_ptr: the type is private to routes_collision.cpp
+  std::mutex storage_mutex_;
+  std::string storage_failure_;  // the last failure, until a probe write succeeds
+  std::chrono::steady_clock::time_point storage_failed_at_{};
+  std::chrono::steady_clock::time_point probed_at_{};
+  StorageStatus probed_;
 };
 
 // Route groups; make_routes() calls them all. Each lives in its own routes_*.cpp.

@@ -31,8 +31,8 @@ std::optional<std::string> percent_decode(std::string_view s, bool plus_as_space
 // Throws ApiError 400 on a target that is not origin-form or does not decode.
 void split_target(std::string_view target, std::string& path, std::map<std::string, std::string, std::less<>>& query);
 
-// Parses a request body as a JSON object within the limits (400 otherwise; 415 when
-// the content type is set and not JSON).
+// Parses a request body as a JSON object within the limits (400 otherwise; 415 unless
+// the content type is application/json).
 nlohmann::json parse_json_body(const Request& req, const DecodeLimits& limits);
 
 // Field accessors over a decoded object. `field` is the name reported back to the

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <chrono>
+#include <functional>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -27,6 +28,11 @@ struct Request {
   std::string authorization;
   std::string content_type;
   std::string if_none_match;
+  // Browser-safety checks (server.cpp): where the request says it is going and came from.
+  std::string host;
+  std::string origin;
+  std::string sec_fetch_site;
+  std::string sec_fetch_mode;
 
   // Filled by the router: decoded path, query parameters and {name} captures.
   std::string path;
@@ -50,6 +56,8 @@ class EventSource {
   virtual Chunk poll() = 0;
 };
 
+class Deferred;
+
 struct Response {
   int status = 200;
   std::string content_type = "application/json";
@@ -58,6 +66,11 @@ struct Response {
   std::shared_ptr<EventSource> events;                       // set: an SSE stream instead of `body`
   // Set: sent instead of `body` without a copy (large cached buffers: meshes, SRM points).
   std::shared_ptr<const std::string> shared_body;
+  // Set: not ready yet; the session polls it (see Deferred). settle() blocks instead.
+  std::shared_ptr<Deferred> deferred;
+  // Set: the answer is what this returns, run on the worker pool (slow work a deferred
+  // response can start once what it waited for is there).
+  std::function<Response()> on_worker;
 
   // The bytes that go out, whichever member holds them.
   const std::string& payload() const { return shared_body ? *shared_body : body; }
@@ -65,6 +78,19 @@ struct Response {
   static Response json(const nlohmann::json& j, int status = 200);
   static Response bytes(std::string data, std::string content_type, int status = 200);
   static Response shared(std::shared_ptr<const std::string> data, std::string content_type, int status = 200);
+
+  // The final response of a deferred one, waited for on this thread (tests, the fuzzer);
+  // a ready response is returned as is.
+  static Response settle(Response r);
+};
+
+// A response that is not ready yet (a POST waiting up to wait_ms for its job): the
+// session polls it on a timer instead of blocking an I/O thread. poll() returns the
+// response once it can be sent; with `final` set (the session's own deadline) it must.
+class Deferred {
+ public:
+  virtual ~Deferred() = default;
+  virtual std::optional<Response> poll(bool final) = 0;
 };
 
 // A handled failure that becomes {error, detail, field} with `status`. `error` is a

@@ -3,9 +3,15 @@
 // directory. A job kind (SRM build, plan, simulation) is a name plus a function that
 // runs on a worker, reports progress, writes artifacts and returns a JSON result.
 //
-// On disk: <data_dir>/jobs/<id>/job.json (+ artifact files). A job's directory is
-// assembled as <id>.tmp and renamed into place when the job ends, so a crash or
-// SIGKILL leaves either the whole result or nothing (stale *.tmp are removed at start).
+// On disk: <data_dir>/jobs/<id>/job.json (+ artifact files). job.json is written
+// (atomically) at submission and at every state change, so a crash or SIGKILL leaves
+// each job's last state on disk: a restart reports a job that was queued or running as
+// failed, "interrupted by a server restart". Artifacts are staged in <id>.tmp and moved
+// into <id>/ when the job ends; the terminal job.json that lists them is the commit
+// point (stale *.tmp are removed at start).
+//
+// Retention: past the count, age or disk quota, ended jobs are evicted least recently
+// used first; queued and running jobs, the server's default map and pinned jobs stay.
 #pragma once
 
 #include <atomic>
@@ -19,10 +25,14 @@
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <set>
 #include <stop_token>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
+
+#include "throwmap/server/http_types.hpp"
 
 namespace throwmap::server {
 
@@ -60,8 +70,32 @@ using JobFn = std::function<nlohmann::json(JobContext&)>;
 struct JobLimits {
   int workers = 2;  // a short simulation can run beside a long SRM build
   std::size_t queue_capacity = 16;  // queued (not yet running) jobs
-  std::size_t max_stored = 256;     // jobs kept (any state); the client deletes old ones
+  std::size_t max_stored = 256;     // jobs kept (any state); past it the least recently used ended job goes
+  std::chrono::seconds max_age{0};  // ended jobs unused this long are evicted (0: no age limit)
+  std::uint64_t max_disk_bytes = 10ull << 30;  // all jobs' files together (0: no quota)
 };
+
+// A read or write of the data directory failed (read-only file system, disk full,
+// permissions, I/O error). what() names the path for the log; reason() does not and is
+// what clients see. The router answers 507 (no space) or 503 (anything else) and the
+// health route reports "degraded".
+class StorageError : public std::runtime_error {
+ public:
+  StorageError(const std::string& what, int err, std::string reason)
+      : std::runtime_error(what), errno_(err), reason_(std::move(reason)) {}
+  int error_number() const { return errno_; }
+  const std::string& reason() const { return reason_; }
+  bool out_of_space() const;
+
+ private:
+  int errno_;
+  std::string reason_;
+};
+ApiError storage_error_response(const StorageError& e);
+
+// Stored server data that does not read back (a truncated map, a torn result): a
+// server-side fault, never the client's, and reported without server paths.
+ApiError data_corrupt(const std::string& what);
 
 // A snapshot of one job, safe to hand out.
 struct JobInfo {
@@ -109,8 +143,37 @@ class JobManager {
   // Absolute path of an artifact of a finished job, nullopt when absent.
   std::optional<std::filesystem::path> artifact(const std::string& id, const std::string& name) const;
 
+  // Keeps a job from eviction while the returned handle lives (a map a planner uses).
+  class Pin {
+   public:
+    Pin() = default;
+    Pin(JobManager* m, std::string id) : m_(m), id_(std::move(id)) {}
+    Pin(Pin&& o) noexcept : m_(std::exchange(o.m_, nullptr)), id_(std::move(o.id_)) {}
+    Pin& operator=(Pin&& o) noexcept {
+      if (this != &o) {
+        release();
+        m_ = std::exchange(o.m_, nullptr);
+        id_ = std::move(o.id_);
+      }
+      return *this;
+    }
+    ~Pin() { release(); }
+
+   private:
+    void release();
+    JobManager* m_ = nullptr;
+    std::string id_;
+  };
+  Pin pin(const std::string& id);
+  // Jobs for which this returns true are never evicted (the server's default map).
+  void set_keep(std::function<bool(const JobInfo&)> keep);
+  // Called with each storage failure of a job (the app's health records it).
+  void set_storage_observer(std::function<void(const std::exception&)> f);
+
   std::size_t queued() const;
   std::size_t running() const;
+  std::size_t stored() const;
+  std::uint64_t disk_bytes() const;  // files of ended jobs, as counted for the quota
   const std::filesystem::path& jobs_dir() const { return jobs_dir_; }
 
   // Cancels everything, waits for the workers, persists the ends. Idempotent.
@@ -127,6 +190,10 @@ class JobManager {
   void finish(const std::shared_ptr<Job>& job, JobState state, nlohmann::json result, std::string error);
   void persist(const JobInfo& info);
   void load_existing();
+  // Picks victims (under mutex_) so that `incoming` more jobs fit; their ids to delete.
+  std::vector<std::string> evict_locked(std::size_t incoming);
+  void remove_files(const std::vector<std::string>& ids);
+  void report_storage(const std::exception& e);
   JobInfo snapshot(const Job& job) const;
   std::string new_id();
 
@@ -141,10 +208,14 @@ class JobManager {
   std::size_t running_ = 0;
   std::atomic<bool> stopping_{false};
   std::uint64_t id_state_ = 0;
+  std::uint64_t disk_total_ = 0;  // sum of disk_bytes over jobs_
+  std::set<std::string> reserved_;  // ids of jobs being submitted (job.json on its way)
+  std::function<bool(const JobInfo&)> keep_;
+  std::function<void(const std::exception&)> storage_observer_;
 };
 
 // Writes `data` to `path` via a temporary file in the same directory, fsync and rename:
-// readers see the old file or the new one, never a torn one.
+// readers see the old file or the new one, never a torn one. StorageError on failure.
 void write_file_atomic(const std::filesystem::path& path, std::string_view data);
 std::string read_file_bytes(const std::filesystem::path& path);
 

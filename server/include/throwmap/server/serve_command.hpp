@@ -18,6 +18,7 @@ struct ServeOptions {
   ServerConfig server;
   std::string static_dir;  // flag value; resolved into app.static_dir
   std::string port_file;   // written with the bound port once listening (for scripts, --port 0)
+  std::string token_file;  // --token-file: the token's first line (keeps it out of the process list)
 };
 
 // Adds --host --port --data-dir --static-dir --token --threads --max-body ... to `cmd`.

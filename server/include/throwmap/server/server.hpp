@@ -7,7 +7,9 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "throwmap/server/app.hpp"
 
@@ -19,16 +21,44 @@ struct ServerConfig {
   int threads = 1;            // io threads
   std::size_t max_body_bytes = 1 << 20;
   std::size_t max_header_bytes = 16 << 10;
+  // Past the cap a new connection takes the place of the oldest idle one (of the client
+  // holding the most), so idle sockets cannot lock others out; 503 only when every
+  // connection is busy. One client address holds at most max_connections_per_client.
   std::size_t max_connections = 512;
-  // Deadline for reading one request (an idle keep-alive connection included) and for
-  // writing one response; slow or silent clients are dropped after it.
+  std::size_t max_connections_per_client = 128;
+  // A request's header must arrive within header_timeout of its first byte (else 408);
+  // a keep-alive connection with no request for idle_timeout is closed; the body must
+  // arrive, and each response be written, within request_timeout.
+  std::chrono::seconds header_timeout{10};
+  std::chrono::seconds idle_timeout{15};
   std::chrono::seconds request_timeout{30};
+  // Slow handlers (plans, renders, exports, file reads) run on this many threads, never on
+  // an I/O thread (0: the number of cores); past max_queued_work waiting ones, 503.
+  int worker_threads = 0;
+  std::size_t max_queued_work = 64;
+  // Host header values accepted besides the loopback names (a non-loopback bind): a name
+  // ("lab.example", any port) or name:port.
+  std::vector<std::string> allowed_hosts;
   std::chrono::seconds shutdown_grace{3};  // in-flight responses may finish within it
   bool handle_signals = true;
 };
 
 // True for 127.0.0.0/8, ::1 and "localhost".
 bool is_loopback_host(const std::string& host);
+
+// Browser-attack checks on one request (DNS rebinding, cross-site requests):
+// - Host must be one the server answers to: 127.0.0.1, localhost or [::1] with the
+//   bound port; the bound address itself; and, on a non-loopback bind, `allowed_hosts`.
+// - Origin, when sent, must be this server's own origin (http or https + Host).
+// - Sec-Fetch-Site: cross-site is refused except for a top-level navigation (GET, HEAD)
+//   to the front end, so a link to the app from another site still opens it.
+// nullopt when the request may proceed; else the 400/403 to answer.
+struct HostPolicy {
+  std::string bind_host;
+  std::uint16_t port = 0;
+  std::vector<std::string> allowed_hosts;
+};
+std::optional<ApiError> check_request_source(const Request& req, const HostPolicy& policy);
 
 class Server {
  public:
