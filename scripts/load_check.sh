@@ -8,6 +8,8 @@
 #                                         (builds the map on the small test arm first)
 #   scripts/load_check.sh --plan          p99 latency of plan creation (POST /api/plans, the
 #                                         paper preset) under 8 concurrent clients
+#   scripts/load_check.sh --busy          /api/health and FK latency while a SRM build
+#                                         (SAMPLES, default 1000000) and a plan load run
 #   SERVER=build/server/throwmap-server THREADS=2 CONNS=32 WRK_THREADS=1 scripts/load_check.sh
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
@@ -113,6 +115,27 @@ LUA
     # The first plan builds (or loads) the default right-arm map: not part of the figure.
     curl -sf -H 'Content-Type: application/json' -d '{"preset": "paper"}' "$base/api/plans" >/dev/null
     run "plan creation (POST /api/plans, paper preset, retargeted)" "$work/plan.lua" /api/plans
+    ;;
+  --busy)
+    samples="${SAMPLES:-1000000}"
+    curl -sf -H 'Content-Type: application/json' -d '{"preset": "paper"}' "$base/api/plans" >/dev/null  # default map
+    id="$(curl -sf -H 'Content-Type: application/json' \
+      -d "{\"chain_base\": \"Torso\", \"chain_tip\": \"rightHandGrasp\", \"samples\": $samples, \"seed\": 2}" \
+      "$base/api/srm" | python3 -c 'import json,sys; print(json.load(sys.stdin)["id"])')"
+    echo "building SRM $id ($samples samples) and planning with 4 clients meanwhile"
+    cat >"$work/plan.lua" <<'LUA'
+wrk.method = "POST"
+wrk.body = '{"preset": "paper", "request": {"retarget": true}}'
+wrk.headers["Content-Type"] = "application/json"
+LUA
+    wrk -t1 -c4 -d"$duration" -s "$work/plan.lua" "$base/api/plans" >"$work/plans.out" &
+    planner=$!
+    run "health under load" "$work/report.lua" /api/health
+    run "forward kinematics under load" "$work/fk.lua" /api/robot/fk
+    wait "$planner" || true
+    grep -E "Requests/sec" "$work/plans.out" | sed 's/^/  plans: /'
+    echo "  SRM job: $(curl -sf "$base/api/jobs/$id" | python3 -c 'import json,sys; j=json.load(sys.stdin); print(j["state"], round(j["progress"], 2))')"
+    curl -sf -X POST "$base/api/jobs/$id/cancel" >/dev/null || true
     ;;
   *) echo "load_check: unknown mode $mode" >&2; exit 2 ;;
 esac

@@ -70,6 +70,12 @@ Response Response::settle(Response r) {
     const auto f = std::move(r.on_worker);
     return settle(f());
   }
+  if (r.stream) {
+    const auto src = std::move(r.stream);
+    while (src->next(r.body)) {
+    }
+    return r;
+  }
   if (!r.deferred) return r;
   const auto d = std::move(r.deferred);
   for (;;) {

@@ -146,7 +146,11 @@ void write_file_atomic(const fs::path& path, std::string_view data) {
 
 std::string read_file_bytes(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw_errno("cannot read", path);
+  if (!in) {
+    // Gone between lookup and read (deleted or evicted meanwhile): not a storage fault.
+    if (errno == ENOENT) throw ApiError(404, "not_found", "the file was deleted while it was requested");
+    throw_errno("cannot read", path);
+  }
   std::ostringstream ss;
   ss << in.rdbuf();
   if (in.bad()) throw_errno("cannot read", path);

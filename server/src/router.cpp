@@ -53,8 +53,13 @@ Route& Router::add(Method method, std::string pattern, std::string summary, Hand
   Compiled c;
   for (auto s : split_path(pattern)) c.segments.emplace_back(s);
   compiled_.push_back(std::move(c));
-  routes_.push_back(Route{method, std::move(pattern), std::move(summary), std::move(handler), public_route});
-  return routes_.back();
+  Route& r = routes_.emplace_back();
+  r.method = method;
+  r.pattern = std::move(pattern);
+  r.summary = std::move(summary);
+  r.handler = std::move(handler);
+  r.public_route = public_route;
+  return r;
 }
 
 Route* Router::route(Method method, std::string_view pattern) {

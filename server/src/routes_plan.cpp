@@ -295,8 +295,9 @@ void add_plan_routes(App& app, Router& r) {
             return res;
           };
           if (srm != kDefaultSrm) return run(srm);
-          const auto [map_id, built] = planning->default_map();
-          if (built) return run(map_id);
+          const auto default_map = planning->default_map();
+          const std::string map_id = default_map.first;
+          if (default_map.second) return run(map_id);
           // The default map is still building: wait for it without holding a thread, then
           // plan on a worker (the first plan on a fresh server).
           Response waiting;

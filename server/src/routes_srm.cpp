@@ -128,6 +128,28 @@ nlohmann::json map_json(const JobInfo& info) {
   return j;
 }
 
+// points.csv in pieces of kRows rows, each formatted by core's srm_csv (the header row
+// only in the first), so the bytes are those of srm_csv(map) without holding them all.
+class CsvSource final : public BodySource {
+ public:
+  explicit CsvSource(std::shared_ptr<const SparseReachableMap> map) : map_(std::move(map)) {}
+  bool next(std::string& out) override {
+    constexpr std::size_t kRows = 16384;
+    const std::size_t n = std::min(kRows, map_->size() - next_);
+    std::vector<std::uint32_t> rows(n);
+    for (std::size_t i = 0; i < n; ++i) rows[i] = static_cast<std::uint32_t>(next_ + i);
+    std::string piece = srm_csv(*map_, &rows);
+    if (next_ > 0) piece.erase(0, piece.find('\n') + 1);
+    out += piece;
+    next_ += n;
+    return next_ < map_->size();
+  }
+
+ private:
+  std::shared_ptr<const SparseReachableMap> map_;
+  std::size_t next_ = 0;
+};
+
 int axis_from_query(const Request& req) {
   const std::string a = req.query_value("axis").value_or("z");
   if (a == "x" || a == "0") return 0;
@@ -244,7 +266,8 @@ void add_srm_routes(App& app, Router& r) {
         [&app, cache](Request& req) {
           const JobInfo info = require_map(app, req, true);
           const auto map = cached_map(*cache, app.jobs(), info.id);
-          Response res = Response::bytes(srm_csv(*map), "text/csv; charset=utf-8");
+          Response res = Response::bytes({}, "text/csv; charset=utf-8");
+          res.stream = std::make_shared<CsvSource>(map);  // written as it is sent: 5M rows are ~460 MB
           res.headers.emplace_back("Content-Disposition", "attachment; filename=\"srm-" + info.id + ".csv\"");
           return res;
         });

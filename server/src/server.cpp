@@ -138,6 +138,7 @@ struct Server::Impl {
   std::atomic<std::size_t> queued_work{0};
   std::mutex sessions_mutex;
   std::list<std::weak_ptr<Session>> sessions;
+  std::mutex clients_mutex;
   std::map<net::ip::address, std::size_t> per_client;  // open connections by remote address
   net::io_context ioc;
   tcp::acceptor acceptor;
@@ -161,7 +162,7 @@ struct Server::Impl {
   void begin_stop();
   void drain(std::chrono::steady_clock::time_point deadline);
   void release_client(const net::ip::address& addr) {
-    std::lock_guard lock(sessions_mutex);
+    std::lock_guard lock(clients_mutex);
     const auto it = per_client.find(addr);
     if (it != per_client.end() && --it->second == 0) per_client.erase(it);
   }
@@ -193,12 +194,14 @@ class Session : public std::enable_shared_from_this<Session> {
   }
   // Called when a new connection needs this one's slot: closes unless it got busy meanwhile.
   void evict() {
+    evicted_ = true;  // not picked twice
     net::dispatch(stream_.get_executor(), [self = shared_from_this()] {
       if (self->phase_ != kBusy) self->close();
     });
   }
 
   Phase phase() const { return static_cast<Phase>(phase_.load()); }
+  bool evicted() const { return evicted_.load(); }
   double phase_since() const { return phase_since_.load(); }
   const net::ip::address& remote() const { return remote_; }
 
@@ -355,6 +358,7 @@ class Session : public std::enable_shared_from_this<Session> {
       deferred_started_ = std::chrono::steady_clock::now();
       return poll_deferred(keep_alive, head, version);
     }
+    if (res.stream) return start_stream(std::move(res), keep_alive, head, version);
     if (res.events) {
       if (head) {  // the header of the stream, no body
         res.events.reset();
@@ -386,6 +390,62 @@ class Session : public std::enable_shared_from_this<Session> {
     timer_->async_wait([self = shared_from_this(), keep_alive, head, version](beast::error_code ec) {
       if (ec) return self->close();
       self->poll_deferred(keep_alive, head, version);
+    });
+  }
+
+  // A streamed body: header, then each piece as one chunk, made on the worker pool while
+  // the previous one is written (one piece in memory per connection).
+  void start_stream(Response res, bool keep_alive, bool head, unsigned version) {
+    auto msg = std::make_shared<http::response<http::empty_body>>();
+    msg->version(version);
+    msg->result(static_cast<unsigned>(res.status));
+    msg->set(http::field::server, kServerName);
+    msg->set(http::field::content_type, res.content_type);
+    for (auto& [k, v] : res.headers) msg->set(k, v);
+    msg->keep_alive(keep_alive && !server_.stopping);
+    msg->chunked(true);
+    auto sr = std::make_shared<http::response_serializer<http::empty_body>>(*msg);
+    source_ = head ? nullptr : std::move(res.stream);
+    stream_.expires_after(server_.config.request_timeout);
+    http::async_write_header(stream_, *sr, [self = shared_from_this(), msg, sr](beast::error_code ec, std::size_t) {
+      if (ec) return self->close();
+      if (!self->source_) return self->after_write(msg->keep_alive());
+      self->stream_keep_alive_ = msg->keep_alive();
+      self->stream_next();
+    });
+  }
+
+  void stream_next() {
+    net::post(server_.workers, [self = shared_from_this()] {
+      auto piece = std::make_shared<std::string>();
+      bool more = false;
+      bool failed = false;
+      try {
+        more = self->source_->next(*piece);
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "throwmap-server: streamed body failed: %s\n", e.what());
+        failed = true;  // the client sees a truncated chunked body, never a silent short file
+      }
+      net::post(self->stream_.get_executor(), [self, piece, more, failed] {
+        if (failed) return self->close();
+        std::string framed;
+        if (!piece->empty()) {
+          char size[32];
+          std::snprintf(size, sizeof size, "%zx\r\n", piece->size());
+          framed = size;
+          framed += *piece;
+          framed += "\r\n";
+        }
+        if (!more) framed += "0\r\n\r\n";
+        self->chunk_ = std::move(framed);
+        self->stream_.expires_after(self->server_.config.request_timeout);
+        net::async_write(self->stream_, net::buffer(self->chunk_), [self, more](beast::error_code ec, std::size_t) {
+          if (ec) return self->close();
+          if (more) return self->stream_next();
+          self->source_.reset();
+          self->after_write(self->stream_keep_alive_);
+        });
+      });
     });
   }
 
@@ -504,11 +564,15 @@ class Session : public std::enable_shared_from_this<Session> {
   std::shared_ptr<EventSource> events_;
   std::shared_ptr<Deferred> deferred_;
   std::chrono::steady_clock::time_point deferred_started_;
+  std::shared_ptr<BodySource> source_;
+  std::string chunk_;
+  bool stream_keep_alive_ = false;
   std::optional<net::steady_timer> timer_;
   net::steady_timer read_timer_;
   bool timed_out_ = false;
   std::string event_text_;
   std::atomic<int> phase_{kIdle};
+  std::atomic<bool> evicted_{false};
   std::atomic<double> phase_since_{0.0};
 };
 
@@ -525,24 +589,35 @@ void Server::Impl::on_accept(beast::error_code ec, tcp::socket socket) {
   }
   beast::error_code rec;
   const net::ip::address remote = socket.remote_endpoint(rec).address();
-  std::shared_ptr<Session> victim;
-  bool refuse = false;
+  // Copies taken under the lock and released after it: a Session may die with the last
+  // copy, and its destructor takes clients_mutex.
+  std::vector<std::shared_ptr<Session>> live;
   {
     std::lock_guard lock(sessions_mutex);
     sessions.remove_if([](const std::weak_ptr<Session>& w) { return w.expired(); });
-    const std::size_t mine = per_client.count(remote) ? per_client.at(remote) : 0;
-    const bool client_full = mine >= config.max_connections_per_client;
+    live.reserve(sessions.size());
+    for (const auto& w : sessions)
+      if (auto s = w.lock()) live.push_back(std::move(s));
+  }
+  std::shared_ptr<Session> victim;
+  bool refuse = false;
+  {
+    std::lock_guard lock(clients_mutex);
+    const auto count_of = [&](const net::ip::address& a) {
+      const auto it = per_client.find(a);
+      return it == per_client.end() ? std::size_t{0} : it->second;
+    };
+    const bool client_full = count_of(remote) >= config.max_connections_per_client;
     const bool server_full = connections.load() >= config.max_connections;
     if (client_full || server_full) {
       // The oldest idle (or header-reading) connection, of this client when it is the one
       // over its share, else of the client holding the most connections.
       std::size_t best_count = 0;
       double best_since = 0.0;
-      for (const auto& w : sessions) {
-        auto s = w.lock();
-        if (!s || s->phase() == Session::kBusy) continue;
+      for (const auto& s : live) {
+        if (s->phase() == Session::kBusy || s->evicted()) continue;
         if (client_full && s->remote() != remote) continue;
-        const std::size_t n = per_client.count(s->remote()) ? per_client.at(s->remote()) : 0;
+        const std::size_t n = count_of(s->remote());
         const double since = s->phase_since();
         if (!victim || n > best_count || (n == best_count && since < best_since)) {
           victim = s;
@@ -579,11 +654,13 @@ void Server::Impl::begin_stop() {
     acceptor.close(ec);
   });
   signals.cancel();
+  std::vector<std::shared_ptr<Session>> live;  // released after the lock (see on_accept)
   {
     std::lock_guard lock(sessions_mutex);
     for (auto& w : sessions)
-      if (auto s = w.lock()) s->stop();
+      if (auto s = w.lock()) live.push_back(std::move(s));
   }
+  for (auto& s : live) s->stop();
   drain_timer.emplace(ioc);
   drain(std::chrono::steady_clock::now() + config.shutdown_grace);
 }

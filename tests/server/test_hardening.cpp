@@ -271,7 +271,7 @@ TEST(Retention, LeastRecentlyUsedEndedJobsMakeRoomAndKeptOnesStay) {
   JobLimits limits;
   limits.max_stored = 3;
   JobManager jobs(dir.path(), limits);
-  jobs.set_keep([](const JobInfo& j) { return j.params.value("default", false); });
+  jobs.set_keep([](const JobInfo& j) { return j.params.is_object() && j.params.value("default", false); });
   const auto kept = jobs.submit("x", {{"default", true}}, tiny_job(1));
   test::wait_job(jobs, kept);
   const auto a = jobs.submit("x", {}, tiny_job(1));
@@ -567,8 +567,11 @@ TEST(Tokens, QueryTokensOnlyWhereABrowserCannotSendHeaders) {
   EXPECT_EQ(get("/api/jobs/" + id + "/events?access_token=s3cret-token").status, 200);
   expect_error(get("/api/jobs/" + id + "/artifacts/out.txt?access_token=wrong"), 401);
   // Every download and stream route takes it; the flags live in one table (app.cpp).
-  for (const auto& route : app.router().routes())
-    if (route.query_token) EXPECT_EQ(route.method, Method::kGet) << route.pattern;
+  for (const auto& route : app.router().routes()) {
+    if (route.query_token) {
+      EXPECT_EQ(route.method, Method::kGet) << route.pattern;
+    }
+  }
 }
 
 TEST(Tokens, TokenFileWorksAndTheTokenIsNeverPrinted) {

@@ -15,6 +15,14 @@ using test::body_json;
 using test::expect_error;
 using test::make_request;
 
+JobLimits limits(int workers, std::size_t queue, std::size_t stored) {
+  JobLimits l;
+  l.workers = workers;
+  l.queue_capacity = queue;
+  l.max_stored = stored;
+  return l;
+}
+
 // Runs until cancelled or `steps` x 2 ms, reporting progress; writes one artifact.
 JobFn counting_job(int steps, std::atomic<int>* started = nullptr) {
   return [steps, started](JobContext& ctx) {
@@ -73,7 +81,7 @@ TEST(Jobs, RunsReportsProgressAndPersistsAcrossRestart) {
 
 TEST(Jobs, CancelQueuedAndRunningNeverPublishesPartialArtifacts) {
   test::TempDir dir;
-  JobManager jobs(dir.path(), JobLimits{1, 4, 100});
+  JobManager jobs(dir.path(), limits(1, 4, 100));
   std::atomic<int> started{0};
   const auto running = jobs.submit("count", {}, counting_job(100000, &started));
   const auto queued = jobs.submit("count", {}, counting_job(10));
@@ -108,7 +116,7 @@ TEST(Jobs, CancelQueuedAndRunningNeverPublishesPartialArtifacts) {
 
 TEST(Jobs, FullQueueIs503AndFailuresAreRecorded) {
   test::TempDir dir;
-  JobManager jobs(dir.path(), JobLimits{1, 2, 100});
+  JobManager jobs(dir.path(), limits(1, 2, 100));
   std::atomic<int> started{0};
   jobs.submit("count", {}, counting_job(100000, &started));
   while (started.load() == 0) std::this_thread::sleep_for(1ms);
@@ -125,7 +133,7 @@ TEST(Jobs, FullQueueIs503AndFailuresAreRecorded) {
   jobs.shutdown();
 
   test::TempDir dir2;
-  JobManager jobs2(dir2.path(), JobLimits{1, 4, 3});
+  JobManager jobs2(dir2.path(), limits(1, 4, 3));
   const auto bad_input = jobs2.submit("x", {}, [](JobContext&) -> nlohmann::json { throw InputError("seed", "no"); });
   const auto bug = jobs2.submit("x", {}, [](JobContext&) -> nlohmann::json { throw std::logic_error("oops"); });
   EXPECT_EQ(test::wait_job(jobs2, bad_input).state, JobState::kFailed);
@@ -135,7 +143,7 @@ TEST(Jobs, FullQueueIs503AndFailuresAreRecorded) {
   test::wait_job(jobs2, jobs2.submit("x", {}, counting_job(1)));
   EXPECT_EQ(jobs2.stored(), 3u);
   test::TempDir dir3;
-  JobManager jobs3(dir3.path(), JobLimits{1, 4, 3});
+  JobManager jobs3(dir3.path(), limits(1, 4, 3));
   for (int i = 0; i < 3; ++i) jobs3.submit("x", {}, counting_job(100000));
   try {
     jobs3.submit("x", {}, counting_job(1));

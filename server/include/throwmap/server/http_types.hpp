@@ -58,6 +58,15 @@ class EventSource {
 
 class Deferred;
 
+// A body produced piece by piece while it is sent (chunked transfer encoding), so a large
+// export needs one piece of memory per connection instead of the whole file. next() runs
+// on the worker pool; it appends the next piece to `out` and returns false after the last.
+class BodySource {
+ public:
+  virtual ~BodySource() = default;
+  virtual bool next(std::string& out) = 0;
+};
+
 struct Response {
   int status = 200;
   std::string content_type = "application/json";
@@ -68,6 +77,8 @@ struct Response {
   std::shared_ptr<const std::string> shared_body;
   // Set: not ready yet; the session polls it (see Deferred). settle() blocks instead.
   std::shared_ptr<Deferred> deferred;
+  // Set: the body, produced while it is sent (see BodySource); settle() collects it.
+  std::shared_ptr<BodySource> stream;
   // Set: the answer is what this returns, run on the worker pool (slow work a deferred
   // response can start once what it waited for is there).
   std::function<Response()> on_worker;
@@ -79,8 +90,8 @@ struct Response {
   static Response bytes(std::string data, std::string content_type, int status = 200);
   static Response shared(std::shared_ptr<const std::string> data, std::string content_type, int status = 200);
 
-  // The final response of a deferred one, waited for on this thread (tests, the fuzzer);
-  // a ready response is returned as is.
+  // The final response of a deferred one, waited for on this thread, with a streamed
+  // body collected into `body` (tests, the fuzzer); a ready response is returned as is.
   static Response settle(Response r);
 };
 
