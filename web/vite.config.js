@@ -11,6 +11,14 @@ export default defineConfig({
     sourcemap: false,
   },
   server: {
-    proxy: { '/api': process.env.THROWMAP_API ?? 'http://127.0.0.1:8080' },
+    // The server answers only to its own Host and Origin (DNS-rebinding and cross-site
+    // guards): the proxy sends the target's Host and drops the dev page's Origin.
+    proxy: {
+      '/api': {
+        target: process.env.THROWMAP_API ?? 'http://127.0.0.1:8080',
+        changeOrigin: true,
+        configure: (proxy) => proxy.on('proxyReq', (req) => req.removeHeader('origin')),
+      },
+    },
   },
 });

@@ -60,12 +60,12 @@ bool host_allowed(const std::string& host_header, const HostPolicy& p) {
   const std::string bound = std::to_string(p.port);
   const bool port_ok = port == bound || (port.empty() && p.port == 80);
   for (const char* n : {"127.0.0.1", "localhost", "[::1]"})
-    if (name == n) return port_ok;
+    if (name == n && port_ok) return true;
   // The bound address itself (192.168.1.4, 127.1.2.3), never 0.0.0.0 / ::, which some
   // browsers send to the local machine.
   boost::system::error_code ec;
   const auto bound_addr = net::ip::make_address(p.bind_host, ec);
-  if (!ec && !bound_addr.is_unspecified() && name == host_form(p.bind_host)) return port_ok;
+  if (!ec && !bound_addr.is_unspecified() && name == host_form(p.bind_host) && port_ok) return true;
   for (const auto& a : p.allowed_hosts) {
     const std::string want = lower(a);
     const auto [wname, wport] = split_host_port(want);

@@ -123,6 +123,11 @@ TEST(RequestSource, HostOriginAndFetchMetadata) {
   EXPECT_EQ(status(check_request_source(req("proxy.example:8080"), lan)), 403);
   EXPECT_EQ(status(check_request_source(req("0.0.0.0:8080"), lan)), 403);
   EXPECT_EQ(status(check_request_source(req("evil.example:8080"), lan)), 403);
+  // A tunnel on another local port is named explicitly.
+  HostPolicy tunnel{"127.0.0.1", 8080, {"localhost:9000"}};
+  EXPECT_FALSE(check_request_source(req("localhost:9000"), tunnel));
+  EXPECT_FALSE(check_request_source(req("localhost:8080"), tunnel));
+  EXPECT_EQ(status(check_request_source(req("localhost:9001"), tunnel)), 403);
   HostPolicy ip{"192.168.1.4", 8080, {}};
   EXPECT_FALSE(check_request_source(req("192.168.1.4:8080"), ip));
   EXPECT_EQ(status(check_request_source(req("192.168.1.5:8080"), ip)), 403);

@@ -48,7 +48,8 @@ bool is_loopback_host(const std::string& host);
 
 // Browser-attack checks on one request (DNS rebinding, cross-site requests):
 // - Host must be one the server answers to: 127.0.0.1, localhost or [::1] with the
-//   bound port; the bound address itself; and, on a non-loopback bind, `allowed_hosts`.
+//   bound port; the bound address itself; and `allowed_hosts` (a non-loopback bind's
+//   names, or "localhost:9000" for an SSH tunnel on another local port).
 // - Origin, when sent, must be this server's own origin (http or https + Host).
 // - Sec-Fetch-Site: cross-site is refused except for a top-level navigation (GET, HEAD)
 //   to the front end, so a link to the app from another site still opens it.
