@@ -17,6 +17,8 @@
 #include "live_server.hpp"
 #include "server_test_support.hpp"
 #include "throwmap/error.hpp"
+#include "throwmap/srm_export.hpp"
+#include "throwmap/srm_file.hpp"
 
 namespace throwmap::server {
 namespace {
@@ -201,6 +203,24 @@ TEST(Connections, SixHundredIdleSocketsDoNotStopANormalClient) {
   EXPECT_LT(seconds_since(t0), 1.0);
 }
 
+TEST(Connections, OneClientAddressHoldsAtMostItsShare) {
+  test::TempDir data;
+  ServerConfig sc;
+  sc.max_connections_per_client = 3;
+  LiveServer s(test::arm_config(data.path()), sc);
+  std::vector<std::unique_ptr<HttpClient>> clients;
+  for (int i = 0; i < 3; ++i) {
+    clients.push_back(std::make_unique<HttpClient>(s.port()));
+    EXPECT_EQ(clients.back()->request(verb::get, "/api/health").status, 200);
+  }
+  // A fourth connection from the same address takes the place of its oldest idle one.
+  HttpClient fourth(s.port());
+  EXPECT_EQ(fourth.request(verb::get, "/api/health").status, 200);
+  std::this_thread::sleep_for(100ms);
+  EXPECT_EQ(clients[0]->raw(""), "");  // closed by the server
+  EXPECT_EQ(clients[2]->request(verb::get, "/api/health").status, 200);
+}
+
 TEST(Connections, HeadOnAnEventStreamSendsNoBody) {
   test::TempDir data;
   LiveServer s(test::arm_config(data.path()));
@@ -260,6 +280,25 @@ TEST(NonBlocking, ATenSecondSimulationWaitDoesNotDelayHealth) {
   s.app().jobs().cancel(blocker);  // the simulation runs now and the POST answers
   waiter.join();
   EXPECT_TRUE(sim.status == 201 || sim.status == 202) << sim.body;
+}
+
+TEST(NonBlocking, PointsCsvIsStreamedAndEqualsCoresExport) {
+  test::TempDir data;
+  LiveServer s(test::arm_config(data.path()));
+  HttpClient c(s.port());
+  auto r = c.request(verb::post, "/api/srm", R"({"chain_base": "base", "chain_tip": "tool", "samples": 60000, "seed": 3})");
+  ASSERT_EQ(r.status, 202) << r.body;
+  const std::string id = json_of(r)["id"];
+  ASSERT_EQ(test::wait_job(s.app().jobs(), id).state, JobState::kDone);
+  r = c.request(verb::get, "/api/srm/" + id + "/points.csv");
+  ASSERT_EQ(r.status, 200);
+  EXPECT_EQ(r.headers["Transfer-Encoding"], "chunked");  // written as it is made, not held whole
+  EXPECT_EQ(r.headers.count("Content-Length"), 0u);
+  const auto map = load_srm(data.path() / "jobs" / id / "map.srm");
+  ASSERT_GT(map.size(), 20000u);  // more than one piece
+  EXPECT_EQ(r.body, srm_csv(map));
+  EXPECT_TRUE(r.keep_alive);
+  EXPECT_EQ(c.request(verb::get, "/api/health").status, 200);  // the connection goes on
 }
 
 // ---- 4. Jobs: retention, crash safety, cancellation ----------------------------------
