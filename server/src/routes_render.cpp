@@ -75,7 +75,8 @@ void add_render_routes(App& app, Router& r) {
           const Model& model = app.model();
           std::map<std::string, std::string, std::less<>> params;
           for (const auto& [k, v] : req.query)
-            if (k != "srm" && k != "plan" && k != "simulation") params.emplace(k, v);
+            // access_token: an <img src> cannot send a header (the router checked it).
+            if (k != "srm" && k != "plan" && k != "simulation" && k != "access_token") params.emplace(k, v);
           // Bad parameters are 422 before anything is loaded or queued.
           const render::RenderRequest request = render::render_request_from_params(params, model);
           render::Renderer& renderer = state->renderer();

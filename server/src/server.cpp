@@ -215,9 +215,10 @@ class Session : public std::enable_shared_from_this<Session> {
   // could be sent): on expiry it cancels the read, which then answers or closes.
   void arm_read_timer(std::chrono::seconds after) {
     timed_out_ = false;
+    const std::uint64_t gen = ++timer_gen_;  // a wait that already fired for an earlier read is ignored
     read_timer_.expires_after(after);
-    read_timer_.async_wait([self = shared_from_this()](beast::error_code ec) {
-      if (ec) return;  // cancelled: the read finished first
+    read_timer_.async_wait([self = shared_from_this(), gen](beast::error_code ec) {
+      if (ec || gen != self->timer_gen_) return;  // cancelled: the read finished first
       self->timed_out_ = true;
       beast::error_code cec;
       self->stream_.socket().cancel(cec);
@@ -236,6 +237,7 @@ class Session : public std::enable_shared_from_this<Session> {
     arm_read_timer(server_.config.idle_timeout);
     stream_.socket().async_read_some(buffer_.prepare(4096), [self = shared_from_this()](beast::error_code ec, std::size_t n) {
       self->read_timer_.cancel();
+      ++self->timer_gen_;
       if (ec || n == 0) return self->close();  // idle past the timeout, or the client left
       self->buffer_.commit(n);
       self->read_header();
@@ -251,6 +253,7 @@ class Session : public std::enable_shared_from_this<Session> {
 
   void on_header(beast::error_code ec, std::size_t) {
     read_timer_.cancel();
+    if (!timed_out_) ++timer_gen_;
     if (ec) return on_read_error(ec);
     set_phase(kBusy);
     const auto& req = parser_->get();
@@ -298,6 +301,7 @@ class Session : public std::enable_shared_from_this<Session> {
 
   void on_read(beast::error_code ec, std::size_t) {
     read_timer_.cancel();
+    if (!timed_out_) ++timer_gen_;
     if (ec) return on_read_error(ec);
     auto& breq = parser_->get();
     Request req;
@@ -569,6 +573,7 @@ class Session : public std::enable_shared_from_this<Session> {
   bool stream_keep_alive_ = false;
   std::optional<net::steady_timer> timer_;
   net::steady_timer read_timer_;
+  std::uint64_t timer_gen_ = 0;
   bool timed_out_ = false;
   std::string event_text_;
   std::atomic<int> phase_{kIdle};

@@ -610,6 +610,9 @@ TEST(Tokens, QueryTokensOnlyWhereABrowserCannotSendHeaders) {
   EXPECT_EQ(get("/api/jobs/" + id + "/artifacts/out.txt?access_token=s3cret-token").status, 200);
   EXPECT_EQ(get("/api/jobs/" + id + "/events?access_token=s3cret-token").status, 200);
   expect_error(get("/api/jobs/" + id + "/artifacts/out.txt?access_token=wrong"), 401);
+  // render.png (an <img src>) takes it instead of refusing an unknown parameter.
+  const auto png = get("/api/render.png?width=64&height=64&access_token=s3cret-token");
+  EXPECT_TRUE(png.status == 200 || png.status == 503) << png.status << " " << png.body;
   // Every download and stream route takes it; the flags live in one table (app.cpp).
   for (const auto& route : app.router().routes()) {
     if (route.query_token) {
