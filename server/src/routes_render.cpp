@@ -97,7 +97,11 @@ void add_render_routes(App& app, Router& r) {
             const auto path = app.jobs().artifact(*id, "result.json");
             if (!path) throw ApiError(404, "not_found", "the result of '" + *id + "' is missing", "simulation");
             const std::string text = read_file_bytes(*path);
-            simulation = render::simulation_track_from_json(text);
+            try {
+              simulation = render::simulation_track_from_json(text);
+            } catch (const std::exception&) {  // the server's own file: its fault, not the client's 422
+              throw data_corrupt("the result of simulation '" + *id + "' does not read back");
+            }
             // The simulated plan gives the trajectory and the joints the series leave out.
             if (plan_id.empty()) {
               const auto j = nlohmann::json::parse(text, nullptr, false);
