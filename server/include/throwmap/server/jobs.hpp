@@ -126,8 +126,10 @@ class JobManager {
   JobManager(const JobManager&) = delete;
   JobManager& operator=(const JobManager&) = delete;
 
-  // Queues a job and returns its id at once. ApiError 503 (Retry-After) when the queue
-  // or the store is full, 503 when shutting down.
+  // Writes its job.json, queues it and returns its id at once. Ended jobs past the
+  // retention limits are evicted first. ApiError 503 (Retry-After) when the queue is full
+  // or the server is shutting down, 429 when every stored job is unfinished or pinned,
+  // 507 over the disk quota with nothing to evict; StorageError when job.json cannot be written.
   std::string submit(const std::string& kind, nlohmann::json params, JobFn fn);
 
   std::optional<JobInfo> get(const std::string& id) const;
