@@ -6,6 +6,7 @@
 #include <mutex>
 
 #include "lru_cache.hpp"
+#include "srm_jobs.hpp"
 #include "throwmap/render/render_request.hpp"
 #include "throwmap/server/app.hpp"
 #include "throwmap/srm_file.hpp"
@@ -36,7 +37,7 @@ class RenderState {
     return maps_.get(id, [&] {
       const auto path = jobs.artifact(id, "map.srm");
       if (!path) throw ApiError(404, "not_found", "the map file of '" + id + "' is missing", "srm");
-      return std::make_shared<const SparseReachableMap>(load_srm(*path));
+      return load_stored_map(*path, id);
     });
   }
 
@@ -74,7 +75,8 @@ void add_render_routes(App& app, Router& r) {
           const Model& model = app.model();
           std::map<std::string, std::string, std::less<>> params;
           for (const auto& [k, v] : req.query)
-            if (k != "srm" && k != "plan" && k != "simulation") params.emplace(k, v);
+            // access_token: an <img src> cannot send a header (the router checked it).
+            if (k != "srm" && k != "plan" && k != "simulation" && k != "access_token") params.emplace(k, v);
           // Bad parameters are 422 before anything is loaded or queued.
           const render::RenderRequest request = render::render_request_from_params(params, model);
           render::Renderer& renderer = state->renderer();
@@ -95,7 +97,11 @@ void add_render_routes(App& app, Router& r) {
             const auto path = app.jobs().artifact(*id, "result.json");
             if (!path) throw ApiError(404, "not_found", "the result of '" + *id + "' is missing", "simulation");
             const std::string text = read_file_bytes(*path);
-            simulation = render::simulation_track_from_json(text);
+            try {
+              simulation = render::simulation_track_from_json(text);
+            } catch (const std::exception&) {  // the server's own file: its fault, not the client's 422
+              throw data_corrupt("the result of simulation '" + *id + "' does not read back");
+            }
             // The simulated plan gives the trajectory and the joints the series leave out.
             if (plan_id.empty()) {
               const auto j = nlohmann::json::parse(text, nullptr, false);
