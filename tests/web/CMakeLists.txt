@@ -30,6 +30,6 @@ add_test(NAME web_e2e
                  --static ${THROWMAP_WEB_DIST}
                  --artifacts ${THROWMAP_WEB_ARTIFACTS}
                  --chromium ${THROWMAP_CHROMIUM}
-                 --total-ms 270000
+                 --total-ms 420000
          WORKING_DIRECTORY ${THROWMAP_WEB_DIR})
-set_tests_properties(web_e2e PROPERTIES TIMEOUT 300 FIXTURES_REQUIRED web_dist PROCESSORS 2)
+set_tests_properties(web_e2e PROPERTIES TIMEOUT 450 FIXTURES_REQUIRED web_dist PROCESSORS 2)

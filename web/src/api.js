@@ -1,5 +1,6 @@
 // The throwmap REST API over fetch. Relative URLs only; a bearer token (if the server
 // wants one) from the page address or the token box, kept for the browser session.
+import { readWithProgress } from './buffers.js';
 import { ApiError, parseErrorBody } from './errors.js';
 import { apiUrl, tokenFromLocation } from './urls.js';
 
@@ -25,9 +26,10 @@ export class Api {
     return apiUrl(path, query, this.token);
   }
 
-  async request(method, path, { query, body, signal, as = 'json' } = {}) {
+  async request(method, path, { query, body, signal, as = 'json', onProgress } = {}) {
     const headers = {};
     if (this.token) headers.Authorization = `Bearer ${this.token}`;
+    // Every body is JSON, and says so (the server refuses POSTs without this type).
     if (body !== undefined) headers['Content-Type'] = 'application/json';
     const res = await this.fetch(apiUrl(path, query), {
       method,
@@ -40,7 +42,7 @@ export class Api {
       if (res.status === 401 && this.onUnauthorized) this.onUnauthorized(err);
       throw err;
     }
-    if (as === 'arrayBuffer') return { data: await res.arrayBuffer(), status: res.status, headers: res.headers };
+    if (as === 'arrayBuffer') return { data: await readWithProgress(res, onProgress), status: res.status, headers: res.headers };
     if (res.status === 204) return { data: null, status: 204, headers: res.headers };
     const text = await res.text();
     let data;

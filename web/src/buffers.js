@@ -103,3 +103,37 @@ export function parsePly(buffer) {
     },
   };
 }
+
+// A fetch Response body as an ArrayBuffer, calling onProgress(received, total) per chunk.
+// `total` is the plain (uncompressed) length when known (X-Uncompressed-Length), else
+// null: over gzip, Content-Length counts compressed bytes while the stream yields plain ones.
+export async function readWithProgress(response, onProgress) {
+  const plain = Number(response.headers.get('X-Uncompressed-Length'));
+  const length = Number(response.headers.get('Content-Length'));
+  const encoded = Boolean(response.headers.get('Content-Encoding'));
+  const total = plain > 0 ? plain : !encoded && length > 0 ? length : null;
+  if (!response.body || !onProgress) return response.arrayBuffer();
+  const reader = response.body.getReader();
+  let buf = new Uint8Array(total ?? 1 << 20);
+  let n = 0;
+  onProgress(0, total);
+  for (;;) {
+    const { done, value } = await reader.read();
+    if (done) break;
+    if (n + value.length > buf.length) {
+      const bigger = new Uint8Array(Math.max(buf.length * 2, n + value.length));
+      bigger.set(buf.subarray(0, n));
+      buf = bigger;
+    }
+    buf.set(value, n);
+    n += value.length;
+    onProgress(n, total);
+  }
+  return n === buf.length ? buf.buffer : buf.slice(0, n).buffer;
+}
+
+// "1.2 / 9.8 MB"
+export function formatBytes(received, total) {
+  const mb = (b) => (b / 1e6).toFixed(b < 1e7 ? 1 : 0);
+  return total ? `${mb(received)} / ${mb(total)} MB` : `${mb(received)} MB`;
+}

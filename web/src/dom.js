@@ -1,6 +1,6 @@
 // Small DOM helpers: element creation, forms from field specs, errors next to fields.
 import { describeError, matchField } from './errors.js';
-import { collect, flatten } from './forms.js';
+import { collect, FieldError, flatten } from './forms.js';
 
 export function el(tag, attrs = {}, ...children) {
   const e = document.createElement(tag);
@@ -27,10 +27,15 @@ export class SpecForm {
     this.inputs = new Map();
     this.errors = new Map();
     this.element = el('div', { class: 'spec-form', id });
+    const prefix = (id ?? 'form').replace(/[^A-Za-z0-9_-]/g, '-');
     for (const spec of specs) {
       const input = this.makeInput(spec);
       this.inputs.set(spec.name, input);
-      const err = el('div', { class: 'field-error', role: 'alert', dataset: { for: spec.name } });
+      // aria-describedby points at the error slot, so a screen reader reads the message
+      // with the field once it is marked aria-invalid.
+      const errId = `${prefix}-${spec.name.replace(/[^A-Za-z0-9_-]/g, '-')}-error`;
+      input.setAttribute('aria-describedby', errId);
+      const err = el('div', { class: 'field-error', role: 'alert', id: errId, dataset: { for: spec.name } });
       this.errors.set(spec.name, err);
       const label = el('label', { class: `field field-${spec.type}`, title: spec.help },
         el('span', { class: 'field-label', text: spec.label ?? spec.name }), input);
@@ -58,10 +63,14 @@ export class SpecForm {
     return out;
   }
 
-  // The request body; a FieldError for bad input is shown and rethrown.
+  // The request body; a FieldError for bad input is shown and rethrown. A number input
+  // the browser could not parse ("1e") reads as '' with validity.badInput: an error, not
+  // an empty field that would quietly run the server's default.
   value() {
     this.clearErrors();
     try {
+      for (const [name, input] of this.inputs)
+        if (input.validity?.badInput) throw new FieldError(name, 'is not a number');
       return collect(this.specs, this.raw());
     } catch (e) {
       this.showError(e);
@@ -87,17 +96,24 @@ export class SpecForm {
 
   clearErrors() {
     for (const [, e] of this.errors) e.textContent = '';
-    for (const [, i] of this.inputs) i.classList.remove('invalid');
+    for (const [, i] of this.inputs) {
+      i.classList.remove('invalid');
+      i.removeAttribute('aria-invalid');
+    }
     this.formError.textContent = '';
   }
 
-  // Puts an API (or client) error next to its field, or under the form.
+  // Puts an API (or client) error next to its field (marked invalid), or under the form.
+  // Returns the matched name: one of this form's inputs, one of `extraFields` (the caller
+  // places those), or null.
   showError(err, extraFields = []) {
     const name = err && err.field ? matchField([...this.inputs.keys(), ...extraFields], err.field) : null;
     if (name && this.errors.has(name)) {
       this.errors.get(name).textContent = err.detail || describeError(err);
-      this.inputs.get(name).classList.add('invalid');
-    } else {
+      const input = this.inputs.get(name);
+      input.classList.add('invalid');
+      input.setAttribute('aria-invalid', 'true');
+    } else if (!name || !extraFields.includes(name)) {
       this.formError.textContent = describeError(err);
     }
     return name;

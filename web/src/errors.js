@@ -42,15 +42,18 @@ export function fieldPath(field) {
 }
 
 // The form field an error belongs to: `available` holds the names the form knows
-// ("samples", "ik.gain", "q.RSP"). The match ignores a leading "request." or "options."
-// (the envelope of the body), then takes the longest known prefix: "ik.gain.x" goes to
-// "ik.gain", "target.1" to "target". null when nothing matches.
+// ("samples", "ik.gain", "q.RSP"). A leading "request.", "options." or "body." (the
+// envelope of the body) is dropped first, then the longest known prefix wins:
+// "options.dt" goes to "dt", "ik.gain.x" to "ik.gain", "target.1" to "target". Only when
+// the stripped path matches nothing is the envelope itself tried ("options" for an
+// unknown option). null when nothing matches.
 export function matchField(available, field) {
-  let path = fieldPath(field);
+  const path = fieldPath(field);
   if (path.length === 0) return null;
   const known = new Set(available);
-  const candidates = [path];
+  const candidates = [];
   if (path.length > 1 && ['request', 'options', 'body'].includes(path[0])) candidates.push(path.slice(1));
+  candidates.push(path);
   for (const p of candidates) {
     for (let n = p.length; n > 0; --n) {
       const name = p.slice(0, n).join('.');

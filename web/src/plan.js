@@ -3,18 +3,21 @@
 import * as THREE from 'three';
 import { el, SpecForm } from './dom.js';
 import { describeError } from './errors.js';
-import { feasibilityRows, PHASE_COLORS, QUANTITIES } from './feasibility.js';
+import { formatRatio, limitTable, PHASE_COLORS, planVerdict, QUANTITIES } from './feasibility.js';
 import { formatNumber } from './format.js';
 import { posesFromFrame } from './poses.js';
 import { PLAN_FIELDS } from './plan_fields.js';
 import { arrow, marker, phasePath, tube } from './scene_paths.js';
 
 export class PlanPanel {
-  constructor(root, { api, viewer, getConfiguration, onPlan }) {
+  constructor(root, { api, viewer, getConfiguration, onPlan, onClear, onSeek, say }) {
     this.api = api;
     this.viewer = viewer;
     this.getConfiguration = getConfiguration;
     this.onPlan = onPlan;
+    this.onClear = onClear;  // a failed request: the old plan must not stay drawn
+    this.onSeek = onSeek;  // a report row clicked: playback to that time
+    this.say = say ?? (() => {});
     this.presets = {};
     this.plan = null;
     this.poses = null;
@@ -24,7 +27,11 @@ export class PlanPanel {
     this.presetBtn = el('button', { type: 'button', id: 'plan-load-preset', text: 'Load preset', onclick: () => this.loadPreset() });
     this.usePose = el('input', { type: 'checkbox', id: 'plan-use-pose' });
     this.srmSel = el('select', { id: 'plan-srm', name: 'srm' });
-    this.srmError = el('div', { class: 'field-error', role: 'alert', dataset: { for: 'srm' } });
+    this.srmError = el('div', { class: 'field-error', role: 'alert', id: 'plan-srm-error', dataset: { for: 'srm' } });
+    this.srmSel.setAttribute('aria-describedby', 'plan-srm-error');
+    // The map a plan was placed in is drawn only when asked: a 100k-point cloud over the
+    // path hides the path.
+    this.showMap = el('input', { type: 'checkbox', id: 'plan-show-map' });
     this.planBtn = el('button', { type: 'button', id: 'plan-run', class: 'primary', text: 'Plan throw', onclick: () => this.run() });
     this.status = el('div', { class: 'info', id: 'plan-status', 'aria-live': 'polite' });
     this.summary = el('div', { class: 'summary', id: 'plan-summary' });
@@ -38,6 +45,7 @@ export class PlanPanel {
       el('label', { class: 'field' }, el('span', { class: 'field-label', text: 'SRM to plan in' }), this.srmSel), this.srmError,
       this.form.element,
       el('label', {}, this.usePose, ' start from the slider pose (q_initial)'),
+      el('label', {}, this.showMap, " draw the plan's map under it"),
       el('div', { class: 'row' }, this.planBtn), this.status, legend, this.summary, this.report, this.downloads);
     this.loadPresets();
   }
@@ -85,9 +93,12 @@ export class PlanPanel {
   async run() {
     let body;
     this.srmError.textContent = '';
+    this.srmSel.classList.remove('invalid');
+    this.srmSel.removeAttribute('aria-invalid');
     try {
       body = this.body();
-    } catch {
+    } catch (e) {
+      this.fail(e);
       return;
     }
     this.planBtn.disabled = true;
@@ -96,18 +107,36 @@ export class PlanPanel {
     const t0 = performance.now();
     try {
       const plan = await this.post(body);
-      await this.show(plan);
-      this.status.textContent = `plan ${plan.id}: ${plan.status} in ${((performance.now() - t0) / 1000).toFixed(1)} s`;
-      this.status.dataset.state = plan.status;
+      await this.show(plan, (performance.now() - t0) / 1000);
     } catch (e) {
       const name = this.form.showError(e, ['srm', 'preset', 'q_initial']);
-      if (name === 'srm') this.srmError.textContent = e.detail;
-      else if (!name || name === 'preset' || name === 'q_initial') this.status.textContent = describeError(e);
-      else this.status.textContent = 'the request was refused: see the marked field';
-      this.status.dataset.state = 'error';
+      if (name === 'srm') {
+        this.srmError.textContent = e.detail;
+        this.srmSel.classList.add('invalid');
+        this.srmSel.setAttribute('aria-invalid', 'true');
+      }
+      this.fail(e);
     } finally {
       this.planBtn.disabled = false;
     }
+  }
+
+  // A refused or failed request: the message in the status line, nothing stale drawn.
+  fail(e) {
+    this.clear();
+    this.status.textContent = `not planned: ${describeError(e)}`;
+    this.status.dataset.state = 'error';
+    this.say(this.status.textContent, 'error');
+  }
+
+  clear() {
+    this.plan = null;
+    this.poses = null;
+    this.viewer.setOverlay('plan', null);
+    this.summary.replaceChildren();
+    this.report.replaceChildren();
+    this.downloads.replaceChildren();
+    this.onClear?.();
   }
 
   // POST api/plans is synchronous; 503 means every planner slot is busy: retry shortly.
@@ -123,13 +152,22 @@ export class PlanPanel {
     }
   }
 
-  async show(plan) {
+  // Shows a plan (a fresh answer or a stored one); seconds: how long planning took.
+  async show(plan, seconds = null) {
     this.plan = plan;
     this.viewer.setTarget(plan.request?.target ?? null);
+    if (plan.request) this.form.fill(plan.request);
     this.showSummary(plan);
     this.showReport(plan);
     this.showDownloads(plan);
+    const verdict = planVerdict(plan);
+    const took = seconds === null ? '' : ` (${seconds.toFixed(1)} s)`;
+    this.status.textContent = `plan ${String(plan.id ?? '').slice(0, 8)}: ${verdict.text}${took}`;
+    this.status.dataset.state = plan.status;
+    this.status.dataset.verdict = verdict.state;
+    this.say(this.status.textContent, verdict.state === 'executable' ? 'good' : 'error');
     if (plan.status !== 'ok' || !plan.trajectory?.length) {
+      this.poses = null;
       this.viewer.setOverlay('plan', null);
       this.onPlan?.(plan, null);
       return;
@@ -170,21 +208,36 @@ export class PlanPanel {
       ['candidates tried', plan.candidates_tried ?? '–'],
       ['feasible', plan.feasible === undefined ? '–' : plan.feasible ? 'yes' : 'no (see the marked limits)'],
     ];
+    if (typeof plan.method === 'string') rows.push(['method', plan.method]);
+    if (typeof plan.executable === 'boolean') rows.push(['executable', plan.executable ? 'yes' : 'no']);
     if (plan.status !== 'ok' && plan.rejected) rows.push(['rejected', JSON.stringify(plan.rejected)]);
     this.summary.replaceChildren(el('table', { class: 'kv' }, ...rows.map(([k, v]) => el('tr', {}, el('th', { text: k }), el('td', { text: String(v) })))));
   }
 
+  // Worst ratio to a limit first; the cell holds the peak, the limit, the ratio and the
+  // peak's time; a row click seeks playback to the worst peak.
   showReport(plan) {
-    const { rows, violations } = feasibilityRows(plan.feasibility);
+    const { rows, violations } = limitTable(plan.feasibility);
     if (!rows.length) {
       this.report.replaceChildren();
       return;
     }
-    const head = el('tr', {}, el('th', { text: 'joint' }), ...QUANTITIES.map((q) => el('th', { text: `${q.label} peak / limit [${q.unit}]` })));
-    const body = rows.map((r) => el('tr', { class: r.ok ? 'ok' : 'violation', dataset: { joint: r.joint } },
+    const head = el('tr', {}, el('th', { text: 'joint' }), el('th', { text: '× limit', title: 'the worst peak over its limit' }),
+      ...QUANTITIES.map((q) => el('th', { text: `${q.label} peak / limit [${q.unit}]` })));
+    const body = rows.map((r) => {
+      const tr = el('tr', { class: r.ok ? 'ok' : 'violation', dataset: { joint: r.joint, ratio: r.worst ? String(r.worst.ratio) : '' },
+        tabindex: r.worst?.time !== null && r.worst?.time !== undefined ? 0 : undefined,
+        title: r.worst?.time !== null && r.worst?.time !== undefined ? `click: playback to t = ${formatNumber(r.worst.time, 2)} s` : undefined },
       el('td', { text: r.joint }),
-      ...r.cells.map((c) => el('td', { class: c.ok ? 'ok' : 'violation', title: c.time !== null ? `peak at t = ${formatNumber(c.time, 2)} s` : '' },
-        `${formatNumber(c.peak, 2)} / ${c.limit === null ? '?' : formatNumber(c.limit, 2)}${c.ok ? '' : ' ✗'}`))));
+      el('td', { class: r.worst && r.worst.ratio > 1 ? 'ratio violation' : 'ratio', text: r.worst ? formatRatio(r.worst.ratio) : '–' }),
+      ...r.cells.map((c) => el('td', { class: c.ok ? 'ok' : 'violation' },
+        `${formatNumber(c.peak, 2)} / ${c.limit === null ? '?' : formatNumber(c.limit, 2)}${c.ok ? '' : ' ✗'}`,
+        c.time !== null ? el('span', { class: 'peak-time', text: ` @${formatNumber(c.time, 2)} s` }) : null)));
+      const seek = () => { if (r.worst?.time !== null && r.worst?.time !== undefined) this.onSeek?.(r.worst.time); };
+      tr.addEventListener('click', seek);
+      tr.addEventListener('keydown', (e) => { if (e.key === 'Enter') seek(); });
+      return tr;
+    });
     this.report.replaceChildren(
       el('div', { class: violations ? 'violations' : 'no-violations', id: 'plan-violations',
         text: violations ? `${violations} limit${violations === 1 ? '' : 's'} exceeded (✗)` : 'every known limit holds' }),

@@ -37,9 +37,30 @@ export class PlaybackBar {
     this.select(name);
   }
 
+  // A source that no longer exists (a failed plan, a cleared simulation).
+  removeSource(name) {
+    if (!this.sources.delete(name)) return;
+    this.sourceSel.replaceChildren(...[...this.sources.values()].map((s) => el('option', { value: s.name, text: s.label })));
+    if (this.source?.name !== name) return;
+    const next = [...this.sources.keys()].pop();
+    if (next) {
+      this.sourceSel.value = next;
+      this.select(next);
+      return;
+    }
+    this.source = null;
+    this.timeline = null;
+    for (const b of [this.playBtn, this.backBtn, this.fwdBtn, this.scrub]) b.disabled = true;
+    this.playBtn.textContent = '▶ play';
+    this.time.textContent = 'no trajectory';
+    this.phase.textContent = '';
+    this.onTime?.(null);
+  }
+
   select(name) {
     const s = this.sources.get(name);
-    if (!s) return;
+    if (!s || this.source === s) return;
+    this.sourceSel.value = name;
     this.source = s;
     this.timeline = new Timeline(s.times);
     this.timeline.setSpeed(this.speed.value);
@@ -90,6 +111,7 @@ export class PlaybackBar {
 
   show(moveScrub = true) {
     const tl = this.timeline;
+    if (!tl) return;
     const i = tl.frame;
     if (i !== this.shown) {
       this.shown = i;

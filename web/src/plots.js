@@ -3,15 +3,27 @@
 import uPlot from 'uplot';
 import 'uplot/dist/uPlot.min.css';
 import { el } from './dom.js';
-import { eventBands, jointLimits, plotData, PLOTS } from './series.js';
+import { clipRange, eventBands, jointLimits, plotData, PLOTS, tickLabel } from './series.js';
+
+const COLORS = { cmd: '#2563eb', meas: '#f97316', limit: '#dc2626' };
 
 export class PlotsPanel {
-  constructor(root) {
+  constructor(root, { onSeek } = {}) {
     this.root = root;
+    this.onSeek = onSeek;  // a click on a plot: playback to that time
     this.select = el('select', { id: 'plot-joint', onchange: () => this.draw() });
+    this.clip = el('input', { type: 'checkbox', id: 'plot-clip', checked: true, onchange: () => this.draw() });
     this.note = el('span', { class: 'info', id: 'plot-note' });
     this.grid = el('div', { class: 'plot-grid', id: 'plots' });
-    root.append(el('div', { class: 'row' }, el('label', {}, 'joint ', this.select), this.note), this.grid);
+    // One legend for the four plots (they share their series).
+    const key = (color, text, dash = false) => el('span', {}, el('i', { class: dash ? 'dash' : '', style: `border-color:${color}` }), text);
+    const legend = el('div', { class: 'plot-legend', id: 'plot-legend' },
+      key(COLORS.cmd, 'commanded (torque: demanded)'), key(COLORS.meas, 'measured (torque: applied)'),
+      key(COLORS.limit, 'limit', true), el('span', {}, el('i', { class: 'band' }), 'torque event'),
+      el('span', { class: 'info', text: 'click a plot: playback to that time' }));
+    root.append(el('div', { class: 'row' }, el('label', {}, 'joint ', this.select),
+      el('label', { title: 'spikes far past a limit would flatten the limit lines onto zero' }, this.clip, ' clip at 3× the limits'), this.note),
+    legend, this.grid);
     this.charts = [];
     this.series = null;
     this.cursorT = null;
@@ -49,23 +61,39 @@ export class PlotsPanel {
       const box = el('div', { class: 'plot', dataset: { plot: plot.key } });
       this.grid.append(box);
       const [cmdLabel, measLabel] = plot.labels ?? ['commanded', 'measured'];
+      const data = plotData(this.series.t, joint, plot, limits);
+      const [lo, hi] = plot.limits(limits);
+      const clip = this.clip.checked;
+      const axis = { stroke: 'currentColor', grid: { stroke: 'rgba(127,127,127,0.2)' }, ticks: { stroke: 'rgba(127,127,127,0.4)' } };
       const opts = {
         title: `${joint.name} ${plot.title}`,
         width,
         height: 170,
-        cursor: { sync: { key: 'throwmap-plots' } },
-        scales: { x: { time: false } },
-        legend: { show: true },
+        cursor: { sync: { key: 'throwmap-plots' }, drag: { x: false, y: false } },
+        scales: { x: { time: false }, y: { range: (u, min, max) => clipRange(min, max, lo, hi, clip ? 3 : null) } },
+        legend: { show: false },
+        axes: [
+          { ...axis, values: (u, splits) => splits.map((v) => tickLabel(v)) },
+          // wide enough for its longest label ("-20k" was cut to "0,000")
+          { ...axis, values: (u, splits) => splits.map((v) => tickLabel(v)),
+            size: (u, values) => 18 + 7 * Math.max(3, ...(values ?? []).map((v) => String(v).length)) },
+        ],
         series: [
           { label: 't [s]' },
-          { label: cmdLabel, stroke: '#2563eb', width: 1.5 },
-          { label: measLabel, stroke: '#f97316', width: 1.5 },
-          { label: 'limit', stroke: '#dc2626', dash: [6, 4], width: 1, points: { show: false } },
-          { label: 'limit', stroke: '#dc2626', dash: [6, 4], width: 1, points: { show: false } },
+          { label: cmdLabel, stroke: COLORS.cmd, width: 1.5 },
+          { label: measLabel, stroke: COLORS.meas, width: 1.5 },
+          { label: 'limit', stroke: COLORS.limit, dash: [6, 4], width: 1, points: { show: false } },
+          { label: 'limit', stroke: COLORS.limit, dash: [6, 4], width: 1, points: { show: false } },
         ],
-        hooks: { draw: [(u) => this.decorate(u, plot.key === 'torque' ? bands : [])] },
+        hooks: {
+          draw: [(u) => this.decorate(u, plot.key === 'torque' ? bands : [])],
+          ready: [(u) => u.over.addEventListener('click', (e) => {
+            const t = u.posToVal(e.offsetX, 'x');
+            if (Number.isFinite(t)) this.onSeek?.(t);
+          })],
+        },
       };
-      this.charts.push(new uPlot(opts, plotData(this.series.t, joint, plot, limits), box));
+      this.charts.push(new uPlot(opts, data, box));
     }
   }
 
@@ -92,7 +120,15 @@ export class PlotsPanel {
     ctx.restore();
   }
 
-  // The playback time, drawn on every plot.
+  clear() {
+    this.series = null;
+    this.events = [];
+    this.select.replaceChildren();
+    this.note.textContent = '';
+    this.draw();
+  }
+
+  // The playback time, drawn on every plot (null: none).
   setTime(t) {
     this.cursorT = t;
     for (const c of this.charts) c.redraw(false, false);

@@ -80,6 +80,8 @@ export class RobotView {
     }
     this.display = 'visual';
     this.colliding = new Set();
+    this.hasShells = false;  // until the shells arrive, 'visual' shows the proxies
+    this.hidden = new Set();  // links the scene tree has switched off
   }
 
   // kind: 'visual' | 'collision'
@@ -91,6 +93,7 @@ export class RobotView {
       l[kind] = g;
       l.frame.add(g);
     }
+    if (kind === 'visual') this.hasShells = true;
     this.applyDisplay();
   }
 
@@ -101,9 +104,17 @@ export class RobotView {
     this.applyDisplay();
   }
 
+  // What is drawn now: 'visual' before the shells arrive draws the proxies (a tunnel
+  // brings the 10 MB of shells seconds after the 0.3 MB of proxies).
+  get shown() {
+    return this.display === 'visual' && !this.hasShells ? 'collision' : this.display;
+  }
+
   applyDisplay() {
     const both = this.display === 'both';
-    for (const l of this.links.values()) {
+    const shown = this.shown;
+    for (const [name, l] of this.links) {
+      l.frame.visible = !this.hidden.has(name);
       if (l.visual) {
         l.visual.visible = this.display !== 'collision';
         const m = l.visual.userData.material;
@@ -112,9 +123,16 @@ export class RobotView {
         m.depthWrite = !both;
         m.needsUpdate = true;
       }
-      if (l.collision) l.collision.visible = this.display !== 'visual';
+      if (l.collision) l.collision.visible = shown !== 'visual';
     }
     this.applyColors();
+  }
+
+  // Per-link visibility (the scene tree).
+  setLinkVisible(name, visible) {
+    if (visible) this.hidden.delete(name);
+    else this.hidden.add(name);
+    this.applyDisplay();
   }
 
   // poses: Map(name -> {p, q: [w, x, y, z]}); links not in it keep their pose.

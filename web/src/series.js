@@ -64,3 +64,31 @@ export function nextEvery(err, every) {
   const n = m ? Number(m[1]) : every * 10;
   return n > every ? n : every * 10;
 }
+
+// Tick labels short enough for the axis: 20000 -> "20k", 0.25 -> "0.25", 1.5e-4 -> "1.5e-4".
+export function tickLabel(v) {
+  if (v === null || v === undefined || !Number.isFinite(v)) return '';
+  const a = Math.abs(v);
+  if (a === 0) return '0';
+  if (a >= 1e6) return `${+(v / 1e6).toPrecision(3)}M`;
+  if (a >= 1e4) return `${+(v / 1e3).toPrecision(3)}k`;
+  if (a < 1e-3) return v.toExponential(1).replace('e-', 'e-').replace('.0e', 'e');
+  return String(+v.toPrecision(4));
+}
+
+// The y range of a plot: the data's [min, max], always showing the limits [lo, hi]
+// (null: unknown); with clipK, no further than clipK times the limit, so one spike
+// cannot squash the limit lines onto zero.
+export function clipRange(min, max, lo, hi, clipK = null) {
+  let a = Number.isFinite(min) ? min : 0;
+  let b = Number.isFinite(max) ? max : 0;
+  const span = Math.max(Math.abs(lo ?? 0), Math.abs(hi ?? 0));
+  if (clipK && span > 0) {
+    a = Math.max(a, -clipK * span);
+    b = Math.min(b, clipK * span);
+  }
+  if (lo !== null && lo !== undefined && Number.isFinite(lo)) a = Math.min(a, lo);
+  if (hi !== null && hi !== undefined && Number.isFinite(hi)) b = Math.max(b, hi);
+  const pad = (b - a) * 0.05 || Math.abs(a) * 0.1 || 1;
+  return [a - pad, b + pad];
+}

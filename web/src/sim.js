@@ -12,11 +12,13 @@ import { nextEvery } from './series.js';
 import { dashed, marker, tube } from './scene_paths.js';
 
 export class SimPanel {
-  constructor(root, { api, viewer, getPlan, onResult }) {
+  constructor(root, { api, viewer, getPlan, onResult, onClear, say }) {
     this.api = api;
     this.viewer = viewer;
     this.getPlan = getPlan;
     this.onResult = onResult;
+    this.onClear = onClear;
+    this.say = say ?? (() => {});
     this.sim = null;
     this.poses = null;
     this.series = null;
@@ -38,12 +40,14 @@ export class SimPanel {
     const plan = this.getPlan();
     if (!plan || plan.status !== 'ok') {
       this.status.textContent = 'plan a throw first (a plan with status ok)';
+      this.status.dataset.state = 'error';
       return;
     }
     let options;
     try {
       options = this.form.value();
-    } catch {
+    } catch (e) {
+      this.fail(e);
       return;
     }
     this.runBtn.disabled = true;
@@ -66,16 +70,33 @@ export class SimPanel {
       }
       this.progress.value = 1;
       await this.show(sim);
-      this.status.dataset.state = 'done';
     } catch (e) {
-      if (!this.form.showError(e, ['plan', 'options'])) this.status.textContent = describeError(e);
-      else this.status.textContent = 'the request was refused: see the marked field';
-      this.status.dataset.state = 'error';
+      this.form.showError(e, ['plan']);
+      this.fail(e);
     } finally {
       this.job = null;
       this.runBtn.disabled = false;
       this.cancelBtn.disabled = true;
     }
+  }
+
+  fail(e) {
+    this.clear();
+    this.status.textContent = `not simulated: ${describeError(e)}`;
+    this.status.dataset.state = 'error';
+    this.say(this.status.textContent, 'error');
+  }
+
+  // Nothing of an older simulation stays drawn or listed.
+  clear() {
+    this.sim = null;
+    this.poses = null;
+    this.series = null;
+    this.viewer.setOverlay('simulation', null);
+    this.summary.replaceChildren();
+    this.events.replaceChildren();
+    this.downloads.replaceChildren();
+    this.onClear?.();
   }
 
   async cancel() {
@@ -100,7 +121,13 @@ export class SimPanel {
     this.showSummary(sim);
     this.showEvents(r);
     this.showDownloads(sim);
-    this.status.textContent = `simulation ${sim.id}: ${r.status ?? sim.state}`;
+    const landed = r.status === 'landed' && r.landing?.landed !== false;
+    const err = r.landing?.error;
+    this.status.textContent = landed
+      ? `simulation ${String(sim.id).slice(0, 8)}: landed ${formatNumber(err, 3)} m from the target`
+      : `simulation ${String(sim.id).slice(0, 8)} failed: ${failureText(r, sim)}`;
+    this.status.dataset.state = landed ? 'done' : 'failed';
+    this.say(this.status.textContent, landed ? 'good' : 'error');
     this.onResult?.(sim, poses, series);
   }
 
@@ -124,7 +151,7 @@ export class SimPanel {
     const arc = path.length ? path : (poses?.frames ?? []).map((f) => f.ball).filter(Boolean);
     if (arc.length > 1) g.add(tube(arc, '#7c3aed', 0.005));
     const landing = r.landing ?? {};
-    if (landing.p) {
+    if (landing.p && landing.landed !== false && r.status === 'landed') {
       g.add(marker(landing.p, '#7c3aed', 0.03));
       if (landing.target) g.add(dashed(landing.p, landing.target, 0x111827));
     }
@@ -143,7 +170,7 @@ export class SimPanel {
     const rows = [
       ['status', r.status ?? sim.state],
       ['landed', land.landed ? `yes, at t = ${formatNumber(land.t, 3)} s` : 'no'],
-      ['landing point', land.p ? land.p.map((v) => formatNumber(v, 3)).join(', ') : '–'],
+      ['landing point', land.p && land.landed ? land.p.map((v) => formatNumber(v, 3)).join(', ') : '–'],
       ['target', land.target ? land.target.map((v) => formatNumber(v, 3)).join(', ') : '–'],
       ['landing error', err === null || err === undefined ? '–' : `${formatNumber(err, 3)} m`],
       ['release speed', rel.speed === undefined ? '–' : `${formatNumber(rel.speed, 3)} m/s (planned ${formatNumber(Math.hypot(...(rel.planned_v ?? [NaN])), 3)})`],
@@ -151,8 +178,10 @@ export class SimPanel {
     ];
     this.summary.replaceChildren(el('table', { class: 'kv' }, ...rows.map(([k, v]) => el('tr', {}, el('th', { text: k }), el('td', { text: String(v) })))));
     const e = el('div', { class: 'landing-error', id: 'landing-error' });
-    e.textContent = err === null || err === undefined ? 'the ball did not land' : `landing error to the target: ${formatNumber(err, 3)} m`;
-    e.dataset.error = err === null || err === undefined ? '' : String(err);
+    const landed = r.status === 'landed' && land.landed !== false && err !== null && err !== undefined;
+    e.textContent = landed ? `landing error to the target: ${formatNumber(err, 3)} m` : `the simulation failed: ${failureText(r, sim)}`;
+    e.dataset.error = landed ? String(err) : '';
+    e.dataset.state = landed ? 'landed' : 'failed';
     this.summary.prepend(e);
   }
 
@@ -186,4 +215,17 @@ export class SimPanel {
     if (ball && this.ball) this.ball.position.set(ball[0], ball[1], ball[2]);
     return posesFromFrame(this.poses.links, f.poses);
   }
+}
+
+// Why a simulation did not give a landing, in words.
+const FAILURES = {
+  diverged: 'it diverged (a joint went faster than 500 rad/s: the servo is unstable at this step dt)',
+  non_finite_state: 'the state became NaN or infinite',
+  time_cap: 'the ball did not land before the time cap',
+};
+
+export function failureText(r, sim) {
+  if (!r || !r.status) return sim?.error ?? sim?.state ?? 'no result';
+  const base = FAILURES[r.status] ?? String(r.status).replace(/_/g, ' ');
+  return r.message ? `${base}: ${r.message}` : base;
 }

@@ -2,14 +2,16 @@
 
 export const AXES = ['x', 'y', 'z'];
 
-// {axis, center, thickness} -> {axisIndex, min, max}; thickness is clamped to >= 0.
+// {axis, center, thickness} -> {axisIndex, min, max}. A negative or non-numeric
+// thickness is an error (it would quietly show no points).
 export function slabBounds({ axis, center, thickness }) {
   const axisIndex = AXES.indexOf(axis);
   if (axisIndex < 0) throw new Error(`axis must be x, y or z, not '${axis}'`);
   const c = Number(center);
-  const h = Math.max(0, Number(thickness)) / 2;
-  if (!Number.isFinite(c) || !Number.isFinite(h)) throw new Error('slab center and thickness must be numbers');
-  return { axisIndex, min: c - h, max: c + h };
+  const t = String(thickness ?? '').trim() === '' ? NaN : Number(thickness);
+  if (!Number.isFinite(c) || !Number.isFinite(t)) throw new Error('slab center and thickness must be numbers');
+  if (t < 0) throw new Error('slab thickness must be at least 0 m');
+  return { axisIndex, min: c - t / 2, max: c + t / 2 };
 }
 
 // Points of a Float32Array (3n) whose axis coordinate lies in [min, max].

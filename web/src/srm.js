@@ -3,7 +3,7 @@
 // downloads. Points are drawn in the chain base link's frame as the server stores them.
 import * as THREE from 'three';
 import { waitForJob } from './api.js';
-import { decodePoints, parsePly } from './buffers.js';
+import { decodePoints, formatBytes, parsePly } from './buffers.js';
 import { colorize, LOCAL_QUANTITIES, pointQuantity, valueRange, viridis, cssColor } from './colormap.js';
 import { el, SpecForm } from './dom.js';
 import { describeError } from './errors.js';
@@ -13,7 +13,7 @@ import { axisExtent, countInSlab, slabBounds } from './slab.js';
 const SERVER_QUANTITIES = { manipulability: 'manipulability (server)', joint_margin: 'joint-limit margin (server)' };
 
 export class SrmPanel {
-  constructor(root, { api, viewer, links, joints, getPose, getConfiguration, onMap }) {
+  constructor(root, { api, viewer, links, joints, getPose, getConfiguration, onMap, onHideRobot }) {
     this.api = api;
     this.viewer = viewer;
     this.getPose = getPose;  // link name -> {p, q} of the current configuration
@@ -37,7 +37,8 @@ export class SrmPanel {
     this.form.fill({ chain_base: 'Torso', chain_tip: 'rightHandGrasp', samples: 100000, seed: 1, mode: 'proxy' });
     this.active = el('select', { multiple: true, size: 5, id: 'srm-active', name: 'active_joints', dataset: { field: 'active_joints' } },
       ...joints.map((j) => el('option', { value: j.name, text: j.name })));
-    this.activeError = el('div', { class: 'field-error', role: 'alert' });
+    this.activeError = el('div', { class: 'field-error', role: 'alert', id: 'srm-active-error' });
+    this.active.setAttribute('aria-describedby', 'srm-active-error');
 
     this.buildBtn = el('button', { type: 'button', id: 'srm-build', class: 'primary', text: 'Build map', onclick: () => this.build() });
     this.cancelBtn = el('button', { type: 'button', id: 'srm-cancel', text: 'Cancel', disabled: true, onclick: () => this.cancel() });
@@ -50,8 +51,14 @@ export class SrmPanel {
       ...Object.entries({ ...LOCAL_QUANTITIES, ...SERVER_QUANTITIES }).map(([v, t]) => el('option', { value: v, text: t })));
     this.colorSel.value = 'z';
     this.legend = el('div', { class: 'legend', id: 'srm-legend' });
-    this.sizeInput = el('input', { type: 'range', min: 1, max: 8, step: 0.5, value: 2, id: 'srm-size',
+    this.sizeInput = el('input', { type: 'range', min: 1, max: 8, step: 0.5, value: 2, id: 'srm-size', 'aria-label': 'point size [px]',
       oninput: () => { if (this.points) { this.points.material.size = Number(this.sizeInput.value); this.viewer.requestRender(); } } });
+    // See-through by default: an opaque cloud of 100k points hides the arm inside it.
+    this.opacityInput = el('input', { type: 'range', min: 0.05, max: 1, step: 0.05, value: 0.5, id: 'srm-opacity',
+      'aria-label': 'point opacity', oninput: () => this.applyMaterial() });
+    this.subsampleSel = el('select', { id: 'srm-subsample', onchange: () => this.applySubsample() },
+      ...[1, 2, 5, 10, 20, 50].map((k) => el('option', { value: k, text: k === 1 ? 'every point' : `every ${k}th point` })));
+    this.hideRobot = el('input', { type: 'checkbox', id: 'srm-hide-robot', onchange: () => onHideRobot?.(this.hideRobot.checked) });
 
     // slab
     this.slabOn = el('input', { type: 'checkbox', id: 'slab-on', onchange: () => this.applySlab() });
@@ -60,8 +67,10 @@ export class SrmPanel {
     this.slabCenter = el('input', { type: 'range', id: 'slab-center', min: -1, max: 1, step: 'any', value: -0.215, oninput: () => this.applySlab() });
     this.slabCenterNum = el('input', { type: 'number', id: 'slab-center-num', step: 0.001, value: -0.215,
       onchange: () => { this.slabCenter.value = this.slabCenterNum.value; this.applySlab(); } });
-    this.slabThick = el('input', { type: 'number', id: 'slab-thickness', step: 0.001, min: 0, value: 0.01, onchange: () => this.applySlab() });
+    this.slabThick = el('input', { type: 'number', id: 'slab-thickness', step: 0.001, min: 0, value: 0.01, onchange: () => this.applySlab(),
+      'aria-describedby': 'slab-error' });
     this.slabInfo = el('div', { class: 'info', id: 'slab-info' });
+    this.slabError = el('div', { class: 'field-error', id: 'slab-error', role: 'alert' });
     const fig2 = el('button', { type: 'button', id: 'slab-fig2', text: 'Fig. 2 slab', title: 'y in [-0.22, -0.21], viewed along y',
       onclick: () => this.setSlab('y', -0.215, 0.01, true) });
     const along = el('button', { type: 'button', text: 'view along axis', onclick: () => this.viewer.setPreset(`along-${this.slabAxis.value}`) });
@@ -79,11 +88,15 @@ export class SrmPanel {
       el('h4', { text: 'Display' }),
       el('label', { class: 'field' }, el('span', { class: 'field-label', text: 'colour by' }), this.colorSel),
       this.legend,
-      el('label', { class: 'field' }, el('span', { class: 'field-label', text: 'point size' }), this.sizeInput),
+      el('div', { class: 'spec-form' },
+        el('label', { class: 'field' }, el('span', { class: 'field-label', text: 'point size' }), this.sizeInput),
+        el('label', { class: 'field' }, el('span', { class: 'field-label', text: 'opacity' }), this.opacityInput),
+        el('label', { class: 'field' }, el('span', { class: 'field-label', text: 'subsample' }), this.subsampleSel),
+        el('label', { class: 'field field-checkbox' }, el('span', { class: 'field-label', text: 'hide the robot' }), this.hideRobot)),
       el('h4', { text: 'Cross-section (slab)' }),
       el('div', { class: 'row' }, el('label', {}, this.slabOn, ' show only the slab'), el('label', {}, 'axis ', this.slabAxis)),
       el('label', { class: 'field' }, el('span', { class: 'field-label', text: 'centre [m]' }), this.slabCenter, this.slabCenterNum),
-      el('label', { class: 'field' }, el('span', { class: 'field-label', text: 'thickness [m]' }), this.slabThick),
+      el('label', { class: 'field' }, el('span', { class: 'field-label', text: 'thickness [m]' }), this.slabThick), this.slabError,
       el('div', { class: 'row' }, fig2, along),
       this.slabInfo,
       this.downloads);
@@ -122,6 +135,8 @@ export class SrmPanel {
   async build() {
     let body;
     this.activeError.textContent = '';
+    this.active.classList.remove('invalid');
+    this.active.removeAttribute('aria-invalid');
     try {
       body = this.request();
     } catch {
@@ -142,8 +157,12 @@ export class SrmPanel {
       await this.load(job.id);
     } catch (e) {
       const name = this.form.showError(e, ['active_joints', 'static_values']);
-      if (name === 'active_joints' || name === 'static_values') this.activeError.textContent = e.detail;
-      this.progressText.textContent = 'not built';
+      if (name === 'active_joints' || name === 'static_values') {
+        this.activeError.textContent = e.detail;
+        this.active.classList.add('invalid');
+        this.active.setAttribute('aria-invalid', 'true');
+      }
+      this.progressText.textContent = `not built: ${describeError(e)}`;
     } finally {
       this.job = null;
       this.setBusy(false);
@@ -171,7 +190,12 @@ export class SrmPanel {
     try {
       this.progressText.textContent = 'loading points…';
       const meta = await this.api.get(`srm/${id}`);
-      const buf = await this.api.binary(`srm/${id}/points`);
+      const buf = await this.api.binary(`srm/${id}/points`, undefined, {
+        onProgress: (n, total) => {
+          if (total) this.progress.value = n / total;
+          this.progressText.textContent = `loading points… ${formatBytes(n, total)}`;
+        },
+      });
       this.map = meta;
       this.positions = decodePoints(buf);
       this.serverValues = new Map();
@@ -203,11 +227,40 @@ export class SrmPanel {
     const mat = new THREE.PointsMaterial({ size: Number(this.sizeInput.value), sizeAttenuation: false, vertexColors: true });
     this.points = new THREE.Points(geom, mat);
     this.points.name = 'srm-points';
+    this.applyMaterial(false);
+    this.applySubsample(false);
     const group = new THREE.Group();
     group.add(this.points);
     this.placeInBase(group);
     this.viewer.setOverlay('srm', group);
     this.applySlab();
+  }
+
+  applyMaterial(render = true) {
+    if (!this.points) return;
+    const m = this.points.material;
+    const a = Number(this.opacityInput.value);
+    m.opacity = a;
+    m.transparent = a < 1;
+    m.depthWrite = a >= 1;  // see-through points must not hide each other (or the arm)
+    m.needsUpdate = true;
+    if (render) this.viewer.requestRender();
+  }
+
+  // Every k-th point through an index: the GPU skips the rest, the data stays whole.
+  applySubsample(render = true) {
+    if (!this.points) return;
+    const k = Math.max(1, Number(this.subsampleSel.value) || 1);
+    const g = this.points.geometry;
+    const n = this.positions.length / 3;
+    if (k === 1) g.setIndex(null);
+    else {
+      const idx = new Uint32Array(Math.ceil(n / k));
+      for (let i = 0, j = 0; i < n; i += k, ++j) idx[j] = i;
+      g.setIndex(new THREE.BufferAttribute(idx, 1));
+    }
+    this.points.userData.drawn = k === 1 ? n : Math.ceil(n / k);
+    if (render) this.viewer.requestRender();
   }
 
   // The map's frame is its chain base link: place the cloud at that link's current pose.
@@ -277,10 +330,17 @@ export class SrmPanel {
     this.slabCenterNum.value = this.slabCenter.value;
     if (!this.points) return;
     let b;
+    this.slabError.textContent = '';
+    this.slabThick.classList.remove('invalid');
+    this.slabThick.removeAttribute('aria-invalid');
     try {
+      if (this.slabThick.validity?.badInput) throw new Error('slab thickness is not a number');
       b = slabBounds({ axis: this.slabAxis.value, center: this.slabCenter.value, thickness: this.slabThick.value });
     } catch (e) {
-      this.slabInfo.textContent = e.message;
+      this.slabError.textContent = e.message;
+      this.slabThick.classList.add('invalid');
+      this.slabThick.setAttribute('aria-invalid', 'true');
+      this.slabInfo.textContent = '';
       return;
     }
     const mat = this.points.material;
@@ -320,7 +380,12 @@ export class SrmPanel {
   }
 
   sliceQuery() {
-    const b = slabBounds({ axis: this.slabAxis.value, center: this.slabCenter.value, thickness: this.slabThick.value });
+    let b;
+    try {
+      b = slabBounds({ axis: this.slabAxis.value, center: this.slabCenter.value, thickness: this.slabThick.value });
+    } catch {
+      return { axis: this.slabAxis.value };
+    }
     return { axis: this.slabAxis.value, min: b.min, max: b.max };
   }
 }

@@ -1,7 +1,15 @@
 // The three.js scene: renderer, z-up camera with orbit controls, lights, ground, target,
-// named overlays, camera presets and screenshots. Renders on demand, not in a loop.
+// named overlays, camera presets, an axes triad and screenshots. Renders on demand, not
+// in a loop.
 import * as THREE from 'three';
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
+import { TARGET_RADIUS_M } from './feasibility.js';
+
+const THEMES = {
+  light: { clear: 0xf3f4f6, ground: 0xe5e7eb, grid: [0x9ca3af, 0xc7cbd1] },
+  dark: { clear: 0x111827, ground: 0x1f2937, grid: [0x6b7280, 0x374151] },
+};
+const SVG_NS = 'http://www.w3.org/2000/svg';
 
 // Directions from the look-at point to the camera (world frame, z up, robot facing +x).
 const PRESETS = {
@@ -21,14 +29,18 @@ export class Viewer {
     this.renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
     this.renderer.setPixelRatio(Math.min(window.devicePixelRatio || 1, 2));
     this.renderer.localClippingEnabled = true;
-    this.renderer.setClearColor(0xf3f4f6);
+    this.renderer.setClearColor(THEMES.light.clear);
+    this.renderer.domElement.setAttribute('aria-label', '3D view: drag to orbit, right-drag to pan, wheel to zoom');
+    this.renderer.domElement.setAttribute('role', 'img');
     container.append(this.renderer.domElement);
 
     this.scene = new THREE.Scene();
-    this.camera = new THREE.PerspectiveCamera(40, 1, 0.01, 100);
+    this.camera = new THREE.PerspectiveCamera(40, 1, 0.01, 200);
     this.camera.up.set(0, 0, 1);
     this.controls = new OrbitControls(this.camera, this.renderer.domElement);
     this.controls.addEventListener('change', () => this.requestRender());
+    this.controls.addEventListener('end', () => this.onCameraEnd?.());
+    this.onCameraEnd = null;
 
     this.scene.add(new THREE.HemisphereLight(0xffffff, 0x667788, 2.2));
     const sun = new THREE.DirectionalLight(0xffffff, 1.6);
@@ -38,8 +50,10 @@ export class Viewer {
     this.groundZ = -1.074453;
     this.ground = new THREE.Group();
     const plane = new THREE.Mesh(new THREE.PlaneGeometry(12, 12),
-      new THREE.MeshStandardMaterial({ color: 0xe5e7eb, roughness: 1, side: THREE.DoubleSide }));
-    const grid = new THREE.GridHelper(12, 24, 0x9ca3af, 0xc7cbd1);
+      new THREE.MeshStandardMaterial({ color: THEMES.light.ground, roughness: 1, side: THREE.DoubleSide }));
+    this.groundPlane = plane;
+    const grid = new THREE.GridHelper(12, 24, ...THEMES.light.grid);
+    this.grid = grid;
     grid.rotation.x = Math.PI / 2;
     grid.position.z = 0.001;
     plane.position.x = grid.position.x = 2;
@@ -47,7 +61,7 @@ export class Viewer {
     this.scene.add(this.ground);
 
     this.target = new THREE.Group();
-    const ring = new THREE.Mesh(new THREE.RingGeometry(0.06, 0.1, 40), new THREE.MeshBasicMaterial({ color: 0xdc2626, side: THREE.DoubleSide }));
+    const ring = new THREE.Mesh(new THREE.RingGeometry(0.6 * TARGET_RADIUS_M, TARGET_RADIUS_M, 40), new THREE.MeshBasicMaterial({ color: 0xdc2626, side: THREE.DoubleSide }));
     const dot = new THREE.Mesh(new THREE.CircleGeometry(0.025, 24), new THREE.MeshBasicMaterial({ color: 0xdc2626, side: THREE.DoubleSide }));
     ring.position.z = dot.position.z = 0.002;
     this.target.add(ring, dot);
@@ -61,6 +75,7 @@ export class Viewer {
     this.pending = false;
     this.lastInfo = { points: 0, triangles: 0, lines: 0, calls: 0, frames: 0 };
     this.setPreset('oblique');
+    this.triad = this.makeTriad();
 
     this.resizeObserver = new ResizeObserver(() => this.resize());
     this.resizeObserver.observe(container);
@@ -87,6 +102,7 @@ export class Viewer {
     let again = false;
     for (const fn of this.animators) again = fn(now) || again;
     this.renderer.render(this.scene, this.camera);
+    this.updateTriad();
     const r = this.renderer.info.render;
     this.lastInfo = { points: r.points, triangles: r.triangles, lines: r.lines, calls: r.calls, frames: this.lastInfo.frames + 1 };
     if (again) this.requestRender();
@@ -148,23 +164,123 @@ export class Viewer {
     if (radius) this.radius = radius;
   }
 
-  // Aims the presets at a box (THREE.Box3) so all of it is in view.
+  // Aims the presets at a box (THREE.Box3) so all of it is in view. Callers clamp the
+  // box (camera_fit.js) so a far target never leaves the robot a speck.
   fit(box) {
     if (box.isEmpty()) return;
     const size = box.getSize(new THREE.Vector3());
     this.setFocus(box.getCenter(new THREE.Vector3()), Math.max(0.5, 0.55 * size.length()));
+    this.home = { focus: this.focus.clone(), radius: this.radius };
+  }
+
+  // Back to the last fitted box (the F key).
+  frame() {
+    if (this.home) {
+      this.focus.copy(this.home.focus);
+      this.radius = this.home.radius;
+    }
+    this.setPreset(this.lastPreset ?? 'oblique');
   }
 
   setPreset(name) {
     const d = PRESETS[name];
     if (!d) throw new Error(`no camera preset '${name}'`);
+    this.lastPreset = name;
     const dir = new THREE.Vector3(...d).normalize();
     const dist = (this.radius ?? 1.2) * 2.6;
     this.controls.target.copy(this.focus);
     this.camera.position.copy(this.focus).addScaledVector(dir, dist);
     this.camera.lookAt(this.focus);
+    this.fitClipPlanes();
     this.controls.update();
     this.requestRender();
+    this.onCameraEnd?.();
+  }
+
+  // Near and far planes around what is framed, so nothing framed is clipped away.
+  fitClipPlanes() {
+    const dist = this.camera.position.distanceTo(this.controls.target);
+    const r = Math.max(this.radius ?? 1.2, 1);
+    this.camera.near = Math.max(0.005, Math.min(0.05, dist / 500));
+    this.camera.far = Math.max(100, 4 * (dist + r));
+    this.camera.updateProjectionMatrix();
+  }
+
+  // [px, py, pz, tx, ty, tz]: camera position and orbit target (for the address).
+  cameraState() {
+    const p = this.camera.position;
+    const t = this.controls.target;
+    return [p.x, p.y, p.z, t.x, t.y, t.z];
+  }
+
+  setCameraState(v) {
+    if (!Array.isArray(v) || v.length !== 6 || !v.every(Number.isFinite)) return false;
+    this.camera.position.set(v[0], v[1], v[2]);
+    this.controls.target.set(v[3], v[4], v[5]);
+    this.focus.set(v[3], v[4], v[5]);
+    this.camera.lookAt(this.controls.target);
+    this.fitClipPlanes();
+    this.controls.update();
+    this.requestRender();
+    return true;
+  }
+
+  setTheme(name) {
+    const t = THEMES[name] ?? THEMES.light;
+    this.renderer.setClearColor(t.clear);
+    this.groundPlane.material.color.setHex(t.ground);
+    const colors = this.grid.geometry.getAttribute('color');
+    // GridHelper bakes its colours per vertex: rebuild it in the theme's colours.
+    if (colors) {
+      const fresh = new THREE.GridHelper(12, 24, ...t.grid);
+      colors.array.set(fresh.geometry.getAttribute('color').array);
+      colors.needsUpdate = true;
+      fresh.geometry.dispose();
+      fresh.material.dispose();
+    }
+    this.requestRender();
+  }
+
+  // x (red), y (green), z (blue) of the world as seen from the camera, bottom left.
+  makeTriad() {
+    const svg = document.createElementNS(SVG_NS, 'svg');
+    svg.setAttribute('class', 'axes-triad');
+    svg.setAttribute('id', 'axes-triad');
+    svg.setAttribute('viewBox', '-40 -40 80 80');
+    svg.setAttribute('role', 'img');
+    svg.setAttribute('aria-label', 'world axes: x red, y green, z blue');
+    const axes = [['x', '#dc2626'], ['y', '#16a34a'], ['z', '#2563eb']].map(([name, color]) => {
+      const line = document.createElementNS(SVG_NS, 'line');
+      line.setAttribute('x1', '0');
+      line.setAttribute('y1', '0');
+      line.setAttribute('stroke', color);
+      line.setAttribute('stroke-width', '3');
+      line.setAttribute('stroke-linecap', 'round');
+      const label = document.createElementNS(SVG_NS, 'text');
+      label.textContent = name;
+      label.setAttribute('fill', color);
+      label.setAttribute('text-anchor', 'middle');
+      label.setAttribute('dominant-baseline', 'central');
+      svg.append(line, label);
+      return { name, line, label };
+    });
+    this.container.append(svg);
+    return axes;
+  }
+
+  updateTriad() {
+    if (!this.triad) return;
+    const inv = this.camera.quaternion.clone().invert();
+    const dirs = [new THREE.Vector3(1, 0, 0), new THREE.Vector3(0, 1, 0), new THREE.Vector3(0, 0, 1)];
+    this.triad.forEach((a, i) => {
+      const d = dirs[i].applyQuaternion(inv);  // the axis in camera coordinates
+      const x = 26 * d.x;
+      const y = -26 * d.y;
+      a.line.setAttribute('x2', x.toFixed(1));
+      a.line.setAttribute('y2', y.toFixed(1));
+      a.label.setAttribute('x', (x * 1.3).toFixed(1));
+      a.label.setAttribute('y', (y * 1.3).toFixed(1));
+    });
   }
 
   // A PNG of the current view.

@@ -2,11 +2,18 @@
 // playwright-core) against the real server, started here on a free port with a fresh
 // data directory:
 //   node test/e2e/run.mjs --server PATH/throwmap-server --static DIR --artifacts DIR
-// Steps: load the page, move a slider into a self-collision and see it flagged, build a
-// small SRM and see its points drawn, show an API error next to its field, plan the
-// paper preset and see the trajectory and the report, play it back, simulate and see
-// the landing error, download a screenshot; no console errors anywhere. Screenshots go
-// to the artifacts directory. Exit code 0 only when every step passed.
+// Steps: load the page; load it again over a throttled link (5 Mbit/s, 80 ms) and see the
+// robot drawn within 3 s and the page ready within 8 s; move a slider into a
+// self-collision and see it flagged; build a small SRM, see its points drawn and change
+// their opacity, subsample and the robot's visibility; bad input in every form marks its
+// own field; plan the paper preset and see the trajectory, the verdict and the report
+// (worst ratio first, a row click seeks); a 1000 m target keeps the robot in view; a
+// failed plan clears the old one; play back, simulate and see the landing error; plots
+// seek on click; reload and see plan, simulation and camera restored from the address;
+// stored lists with delete; keyboard shortcuts, dark theme, collapsed side panel;
+// download a screenshot; no console errors anywhere. Screenshots of each view at
+// 1440x900 and 1024x768 go to the artifacts directory. Exit code 0 only when every step
+// passed.
 import { spawn } from 'node:child_process';
 import fs from 'node:fs';
 import os from 'node:os';
@@ -69,6 +76,85 @@ async function startServer() {
   throw new Error('the server did not write its port within 30 s');
 }
 
+const BIG = { width: 1440, height: 900 };
+const SMALL = { width: 1024, height: 768 };
+
+// In the page from its first script on: every 100 ms a quarter-size copy of the 3D view
+// with its time and the camera it was drawn with, until the page is ready.
+const SAMPLER = `(() => {
+  window.__samples = [];
+  const tick = () => {
+    const c = document.querySelector('#viewport canvas');
+    const v = window.throwmap?.viewer;
+    if (c && c.width > 4 && v) {
+      const w = Math.max(1, c.width >> 2), h = Math.max(1, c.height >> 2);
+      const t = document.createElement('canvas');
+      t.width = w; t.height = h;
+      const g = t.getContext('2d', { willReadFrequently: true });
+      g.drawImage(c, 0, 0, w, h);
+      window.__samples.push({ t: performance.now(), w, h, cam: v.cameraState().map((x) => x.toFixed(5)).join(), px: g.getImageData(0, 0, w, h).data });
+    }
+    if (document.body?.dataset.ready !== 'true') setTimeout(tick, 100);
+  };
+  setTimeout(tick, 20);
+})()`;
+
+// After ready: the robot's screen region (its bounds projected), the view without the
+// robot as the background, and the first sample with the final camera whose robot
+// region differs from that background. Samples with another camera count as "not
+// drawn": the measure can only be late, never early.
+const ROBOT_PIXELS = () => {
+  const app = window.throwmap;
+  const v = app.viewer;
+  const c = v.renderer.domElement;
+  const s = window.__samples;
+  const last = s[s.length - 1];
+  const w = last.w, h = last.h;
+  const box = app.robot.bounds();
+  let x0 = Infinity, y0 = Infinity, x1 = -Infinity, y1 = -Infinity;
+  for (let i = 0; i < 8; ++i) {
+    const p = box.min.clone();
+    if (i & 1) p.x = box.max.x; if (i & 2) p.y = box.max.y; if (i & 4) p.z = box.max.z;
+    p.project(v.camera);
+    const x = (p.x + 1) / 2 * w, y = (1 - p.y) / 2 * h;
+    x0 = Math.min(x0, x); x1 = Math.max(x1, x); y0 = Math.min(y0, y); y1 = Math.max(y1, y);
+  }
+  x0 = Math.max(0, Math.floor(x0)); y0 = Math.max(0, Math.floor(y0)); x1 = Math.min(w, Math.ceil(x1)); y1 = Math.min(h, Math.ceil(y1));
+  app.robot.group.visible = false;
+  v.renderer.render(v.scene, v.camera);
+  const t = document.createElement('canvas');
+  t.width = w; t.height = h;
+  const g = t.getContext('2d', { willReadFrequently: true });
+  g.drawImage(c, 0, 0, w, h);
+  const ref = g.getImageData(0, 0, w, h).data;
+  app.robot.group.visible = true;
+  v.renderer.render(v.scene, v.camera);
+  const cam = v.cameraState().map((x) => x.toFixed(5)).join();
+  const area = Math.max(1, (x1 - x0) * (y1 - y0));
+  let firstMs = null;
+  for (const smp of s) {
+    if (smp.cam !== cam || smp.w !== w || smp.h !== h) continue;
+    let n = 0;
+    for (let y = y0; y < y1; ++y) for (let x = x0; x < x1; ++x) {
+      const k = 4 * (y * w + x);
+      if (Math.abs(smp.px[k] - ref[k]) + Math.abs(smp.px[k + 1] - ref[k + 1]) + Math.abs(smp.px[k + 2] - ref[k + 2]) > 60) ++n;
+    }
+    if (n > Math.max(30, 0.05 * area)) { firstMs = smp.t; break; }
+  }
+  return { firstMs, firstDrawMs: app.timings.firstDraw, readyMs: app.timings.ready, samples: s.length, regionPx: area };
+};
+
+// The robot's projected bounds: centre inside the view and its height in pixels.
+const ROBOT_IN_VIEW = () => {
+  const v = window.throwmap.viewer;
+  const box = window.throwmap.robot.bounds();
+  const h = v.renderer.domElement.clientHeight;
+  const c = box.getCenter(box.min.clone()).project(v.camera);
+  const top = box.min.clone().setZ(box.max.z).project(v.camera);
+  const bottom = box.min.clone().project(v.camera);
+  return { inside: Math.abs(c.x) < 1 && Math.abs(c.y) < 1 && c.z < 1, heightPx: Math.abs(top.y - bottom.y) / 2 * h, far: v.camera.far };
+};
+
 const results = [];
 async function step(name, ms, fn) {
   if (ONLY && !ONLY.split(',').includes(name)) return;
@@ -102,21 +188,35 @@ async function main() {
       '--disable-component-update', '--disable-sync', '--no-first-run'],
     // playwright gives the browser a fresh temporary profile itself (--user-data-dir is refused)
   });
-  const context = await browser.newContext({ viewport: { width: 1400, height: 900 }, acceptDownloads: true });
+  const context = await browser.newContext({ viewport: BIG, acceptDownloads: true });
   const page = await context.newPage();
   // Console errors fail the test, except the ones a step provokes on purpose (a 422).
   const consoleErrors = [];
   let allowed = null;  // (text, url) -> true for an expected error
-  page.on('console', (m) => {
-    if (m.type() !== 'error') return;
-    const url = m.location()?.url ?? '';
-    if (allowed && allowed(m.text(), url)) return;
-    consoleErrors.push(`${m.text()} ${url}`);
-  });
-  page.on('pageerror', (e) => consoleErrors.push(`pageerror: ${e.message}`));
-  page.on('requestfailed', (r) => consoleErrors.push(`request failed: ${r.url()} ${r.failure()?.errorText}`));
-  const shot = (name) => page.screenshot({ path: path.join(ARTIFACTS, `${name}.png`) });
+  const watch = (p) => {
+    p.on('console', (m) => {
+      if (m.type() !== 'error') return;
+      const url = m.location()?.url ?? '';
+      if (allowed && allowed(m.text(), url)) return;
+      consoleErrors.push(`${m.text()} ${url}`);
+    });
+    p.on('pageerror', (e) => consoleErrors.push(`pageerror: ${e.message}`));
+    p.on('requestfailed', (r) => consoleErrors.push(`request failed: ${r.url()} ${r.failure()?.errorText}`));
+  };
+  watch(page);
+  // Every view at both sizes: name-1440x900.png and name-1024x768.png.
+  const shot = async (name) => {
+    await page.waitForTimeout(150);
+    await page.screenshot({ path: path.join(ARTIFACTS, `${name}-1440x900.png`) });
+    await page.setViewportSize(SMALL);
+    await page.waitForTimeout(400);  // the ResizeObserver re-renders the canvas
+    await page.screenshot({ path: path.join(ARTIFACTS, `${name}-1024x768.png`) });
+    await page.setViewportSize(BIG);
+    await page.waitForTimeout(250);
+  };
   const info = () => page.evaluate(() => window.throwmap.viewer.lastInfo);
+  const fieldError = (form, name) => page.textContent(`${form} .field-error[data-for="${name}"]`);
+  const ariaInvalid = (sel) => page.getAttribute(sel, 'aria-invalid');
 
   await step('load', 60000, async () => {
     await page.goto(base);
@@ -126,7 +226,46 @@ async function main() {
     expect(urls.every((u) => u.startsWith(base)), `a resource came from elsewhere: ${urls.find((u) => !u.startsWith(base))}`);
     const i = await info();
     expect(i.triangles > 10000, `the robot is not drawn (${i.triangles} triangles)`);
+    expect(await page.$('#axes-triad line'), 'no axes triad');
     await shot('01-loaded');
+  });
+
+  await step('throttled-load', 40000, async () => {
+    // A cold page in a fresh context over an emulated tunnel: 5 Mbit/s down and up, 80 ms.
+    const ctx = await browser.newContext({ viewport: BIG });
+    const p = await ctx.newPage();
+    watch(p);
+    await p.addInitScript(SAMPLER);
+    const cdp = await ctx.newCDPSession(p);
+    await cdp.send('Network.enable');
+    await cdp.send('Network.setCacheDisabled', { cacheDisabled: true });
+    await cdp.send('Network.emulateNetworkConditions', { offline: false, latency: 80, downloadThroughput: 5e6 / 8, uploadThroughput: 5e6 / 8 });
+    await p.goto(base);
+    await p.waitForFunction(() => document.body.dataset.ready, null, { timeout: 30000 });
+    expect(await p.evaluate(() => document.body.dataset.ready) === 'true', `page did not start: ${await p.textContent('#status')}`);
+    const r = await p.evaluate(ROBOT_PIXELS);
+    const res = await p.evaluate(() => performance.getEntriesByType('resource').map((e) => ({
+      url: e.name.replace(/^https?:\/\/[^/]+\//, ''), transfer: e.transferSize, encoded: e.encodedBodySize, decoded: e.decodedBodySize })));
+    const sum = (f) => res.filter(f).reduce((a, e) => ({ transfer: a.transfer + e.transfer, decoded: a.decoded + e.decoded }), { transfer: 0, decoded: 0 });
+    const report = {
+      link: '5 Mbit/s, 80 ms (CDP Network.emulateNetworkConditions)',
+      robot_pixels_ms: r.firstMs, first_draw_ms: r.firstDrawMs, ready_ms: r.readyMs, samples: r.samples, region_px: r.regionPx,
+      bytes_robot_meshes: sum((e) => /api\/robot\/meshes/.test(e.url)),
+      bytes_proxies: sum((e) => /meshes(\.bin)?\?set=collision/.test(e.url)),
+      bytes_shells: sum((e) => /meshes(\.bin)?\?set=visual/.test(e.url)),
+      bytes_page: sum((e) => !/api\//.test(e.url)),
+      bytes_all: sum(() => true),
+      resources: res,
+    };
+    fs.writeFileSync(path.join(ARTIFACTS, 'throttled-load.json'), JSON.stringify(report, null, 1));
+    console.log(`e2e: throttled: robot pixels at ${Math.round(r.firstMs)} ms, ready at ${Math.round(r.readyMs)} ms; ` +
+      `robot meshes ${report.bytes_robot_meshes.transfer} B over the wire (${report.bytes_robot_meshes.decoded} B decoded)`);
+    expect(r.firstMs !== null && r.firstMs <= 3000, `the robot was not drawn within 3 s of navigation (first robot pixels: ${r.firstMs} ms; ${r.samples} samples)`);
+    expect(r.readyMs <= 8000, `the page was not ready within 8 s (${r.readyMs} ms)`);
+    const shells = res.find((e) => /meshes\.bin\?set=visual/.test(e.url));
+    expect(shells && shells.encoded > 0 && shells.encoded < 0.5 * shells.decoded, `the shells were not sent compressed: ${JSON.stringify(shells)}`);
+    await p.screenshot({ path: path.join(ARTIFACTS, '01b-throttled-ready-1440x900.png') });
+    await ctx.close();
   });
 
   await step('collision', 30000, async () => {
@@ -175,9 +314,28 @@ async function main() {
     await page.selectOption('#srm-color', 'manipulability');
     await page.waitForFunction(() => document.querySelectorAll('#srm-legend .ramp').length === 1, null, { timeout: 15000 });
     await shot('03-srm');
+    // point cloud controls: opacity, subsample, hide the robot
+    await page.evaluate(() => { const o = document.getElementById('srm-opacity'); o.value = '0.3'; o.dispatchEvent(new Event('input')); });
+    expect(await page.evaluate(() => window.throwmap.srm.points.material.opacity) === 0.3, 'opacity did not change');
+    await page.selectOption('#srm-subsample', '10');
+    await page.waitForFunction((m) => window.throwmap.viewer.lastInfo.points === m, Math.ceil(n / 10), { timeout: 5000 });
+    const before = (await info()).triangles;
+    await page.check('#srm-hide-robot');
+    await page.waitForFunction((t) => window.throwmap.viewer.lastInfo.triangles < t / 2, before, { timeout: 5000 });
+    expect(await page.evaluate(() => window.throwmap.robot.group.visible) === false, 'the robot is still visible');
+    await shot('03b-srm-controls');
+    await page.uncheck('#srm-hide-robot');
+    await page.selectOption('#srm-subsample', '1');
     await page.click('#slab-fig2');
     await page.waitForFunction(() => Number(document.getElementById('slab-info').dataset.count) >= 0, null, { timeout: 5000 });
     await shot('04-srm-slab');
+    // a negative thickness is an error next to the field, not a quiet 0 points
+    await page.fill('#slab-thickness', '-0.01');
+    await page.dispatchEvent('#slab-thickness', 'change');
+    expect(/at least 0/.test(await page.textContent('#slab-error')), `no thickness error: ${await page.textContent('#slab-error')}`);
+    expect(await ariaInvalid('#slab-thickness') === 'true', 'the thickness is not aria-invalid');
+    await page.fill('#slab-thickness', '0.01');
+    await page.dispatchEvent('#slab-thickness', 'change');
     await page.uncheck('#slab-on');
     await page.click('#cam-oblique');
   });
@@ -192,6 +350,26 @@ async function main() {
     expect(rows > 0, 'the feasibility report has no rows');
     const phases = await page.evaluate(() => window.throwmap.viewer.overlays.get('plan').getObjectByName('phase-path').children.map((c) => c.userData.phase));
     for (const p of ['setup', 'velocity', 'stop']) expect(phases.includes(p), `phase ${p} is not drawn (${phases})`);
+    // feasibility in plain words, in the status line
+    const verdict = await page.getAttribute('#plan-status', 'data-verdict');
+    const text = await page.textContent('#plan-status');
+    expect(['executable', 'infeasible'].includes(verdict), `no verdict: ${text}`);
+    expect(new RegExp(`^plan \\w+: ${verdict}`).test(text), `the status line does not say ${verdict}: ${text}`);
+    if (verdict === 'infeasible') expect(/×|lands|limit/.test(text), `infeasible without a reason: ${text}`);
+    // the x-limit column, worst first
+    const ratios = await page.$$eval('#feasibility-table tbody tr', (r) => r.map((x) => x.dataset.ratio).filter((v) => v !== '').map(Number));
+    expect(ratios.length > 0 && ratios.every((v, i) => i === 0 || v <= ratios[i - 1]), `the table is not sorted worst first: ${ratios}`);
+    expect(/×/.test(await page.textContent('#feasibility-table tbody tr td.ratio')), 'no × ratio in the table');
+    // the plan's map is not drawn over the path unless asked
+    expect(!(await page.isChecked('#plan-show-map')), 'the plan map is drawn by default');
+    // a row click seeks playback to its worst peak
+    const row = await page.$('#feasibility-table tbody tr[tabindex]');
+    if (row) {
+      const tPeak = await row.evaluate((r) => Number(/t = ([\d.]+)/.exec(r.title)?.[1]));
+      await row.click();
+      const tNow = await page.evaluate(() => window.throwmap.playback.timeline.t);
+      expect(Math.abs(tNow - tPeak) < 0.02, `the row click did not seek to ${tPeak} (at ${tNow})`);
+    }
     await shot('05-plan');
   });
 
@@ -216,9 +394,156 @@ async function main() {
     expect(state === 'done', `simulation ended with ${state}: ${await page.textContent('#sim-status')}`);
     const err = await page.getAttribute('#landing-error', 'data-error');
     expect(err !== '' && Number.isFinite(Number(err)), `no landing error shown: ${await page.textContent('#landing-error')}`);
+    expect(/landed [\d.]+ m from the target/.test(await page.textContent('#sim-status')), `sim status: ${await page.textContent('#sim-status')}`);
     const plots = await page.$$eval('#plots .uplot', (p) => p.length);
     expect(plots === 4, `expected 4 plots, got ${plots}`);
+    // tick labels are short (no clipped "0,000") and the plot seeks on click
+    const ticks = await page.$$eval('#plots .u-axis .u-value', (v) => v.map((x) => x.textContent));
+    expect(ticks.every((t) => t.length <= 7), `long tick labels: ${ticks.filter((t) => t.length > 7)}`);
+    await page.selectOption('#playback-source', 'simulation');
+    const over = await page.$('#plots .uplot .u-over');
+    const box = await over.boundingBox();
+    await page.mouse.click(box.x + box.width * 0.5, box.y + box.height / 2);
+    const tSeek = await page.evaluate(() => window.throwmap.playback.timeline.t);
+    const tEnd = await page.evaluate(() => window.throwmap.playback.timeline.end);
+    expect(tSeek > 0.3 * tEnd && tSeek < 0.7 * tEnd, `a click in the middle of a plot did not seek there (t = ${tSeek} of ${tEnd})`);
     await shot('07-simulation');
+  });
+
+  await step('sim-field-errors', 30000, async () => {
+    // options.dt: a step that does not divide the command period is refused by the
+    // server (a 422 naming options.dt): the dt field is marked, not the form.
+    allowed = (text, url) => /status of 422/.test(text) && /\/api\/simulations$/.test(url);
+    await page.fill('#sim-form input[name="dt"]', '0.0007');
+    await page.click('#sim-run');
+    await page.waitForFunction(() => document.getElementById('sim-status').dataset.state === 'error', null, { timeout: 20000 });
+    const msg = await fieldError('#sim-form', 'dt');
+    expect(msg.length > 0, `dt is not marked: status "${await page.textContent('#sim-status')}"`);
+    expect(await ariaInvalid('#sim-form input[name="dt"]') === 'true', 'dt is not aria-invalid');
+    // the old simulation is not left drawn or listed
+    expect(await page.evaluate(() => !window.throwmap.viewer.overlays.has('simulation')), 'the old simulation is still drawn');
+    // unparseable numbers ("1e") are an error, never sent as empty
+    await page.fill('#sim-form input[name="dt"]', '');
+    await page.focus('#sim-form input[name="bandwidth_hz"]');
+    await page.keyboard.type('1e');
+    await page.click('#sim-run');
+    expect(/not a number/.test(await fieldError('#sim-form', 'bandwidth_hz')), 'badInput is not an error');
+    await page.fill('#sim-form input[name="bandwidth_hz"]', '');
+    allowed = null;
+    // simulate again so the reload step has a simulation to restore
+    await page.click('#sim-run');
+    await page.waitForFunction(() => ['done', 'error', 'failed'].includes(document.getElementById('sim-status').dataset.state), null, { timeout: 25000 });
+    expect(await page.getAttribute('#sim-status', 'data-state') === 'done', `re-simulation: ${await page.textContent('#sim-status')}`);
+  });
+
+  await step('reload-restores', 60000, async () => {
+    const before = await page.evaluate(() => ({ plan: window.throwmap.plan.id, sim: window.throwmap.sim.id, map: window.throwmap.srm.map?.id,
+      cam: window.throwmap.viewer.cameraState() }));
+    const hash = await page.evaluate(() => location.hash);
+    expect(hash.includes(`plan=${before.plan}`) && hash.includes(`sim=${before.sim}`) && /cam=/.test(hash), `the address lacks the state: ${hash}`);
+    await page.reload();
+    await page.waitForFunction(() => document.body.dataset.ready, null, { timeout: 55000 });
+    const after = await page.evaluate(() => ({ plan: window.throwmap.plan?.id, sim: window.throwmap.sim?.id, map: window.throwmap.srm.map?.id,
+      cam: window.throwmap.viewer.cameraState() }));
+    expect(after.plan === before.plan, `plan not restored: ${after.plan} vs ${before.plan}`);
+    expect(after.sim === before.sim, `simulation not restored: ${after.sim} vs ${before.sim}`);
+    expect(after.map === before.map, `map not restored: ${after.map} vs ${before.map}`);
+    expect(after.cam.every((v, i) => Math.abs(v - before.cam[i]) < 1e-3), `camera not restored: ${after.cam} vs ${before.cam}`);
+    expect(await page.getAttribute('#landing-error', 'data-error') !== '', 'the landing error is not shown after the reload');
+    expect(await page.$$eval('#plots .uplot', (p) => p.length) === 4, 'the plots are not back after the reload');
+    await shot('08-restored');
+  });
+
+  await step('plan-field-errors', 60000, async () => {
+    allowed = (text, url) => /status of 4\d\d/.test(text) && /\/api\/plans$/.test(url);
+    const planId = await page.evaluate(() => window.throwmap.plan.id);
+    // badInput in the plan form
+    await page.fill('#plan-form input[name="pitch_deg"]', '');
+    await page.focus('#plan-form input[name="pitch_deg"]');
+    await page.keyboard.type('1e');
+    await page.click('#plan-run');
+    expect(/not a number/.test(await fieldError('#plan-form', 'pitch_deg')), 'pitch badInput is not marked');
+    expect(await ariaInvalid('#plan-form input[name="pitch_deg"]') === 'true', 'pitch is not aria-invalid');
+    await page.click('#plan-load-preset');
+    // a server-side 422 on request.* marks its own field; the old plan is cleared
+    for (const [name, value] of [['t_e', '-1'], ['T_r', '0'], ['ik.max_iterations', '0'], ['solutions', '0']]) {
+      await page.click('#plan-load-preset');
+      await page.fill(`#plan-form input[name="${name}"]`, value);
+      await page.click('#plan-run');
+      await page.waitForFunction(() => document.getElementById('plan-status').dataset.state === 'error', null, { timeout: 20000 });
+      const m = await fieldError('#plan-form', name);
+      expect(m.length > 0, `${name}=${value} is not marked: "${await page.textContent('#plan-status')}" / "${await page.textContent('#plan-form .form-error')}"`);
+      expect(await page.evaluate(() => !window.throwmap.viewer.overlays.has('plan') && !document.querySelector('#feasibility-table')),
+        'a failed plan left the old one drawn');
+    }
+    expect(await page.evaluate(() => window.throwmap.plan === null && !/plan=/.test(location.hash)), 'the failed plan is still the current one');
+    allowed = null;
+    await page.click('#plan-load-preset');
+    expect(planId, 'no plan id');
+  });
+
+  await step('far-target', 60000, async () => {
+    await page.click('#plan-load-preset');
+    await page.fill('#plan-form input[name="target"]', '1000, 0, -1');
+    allowed = (text, url) => /status of 4\d\d/.test(text) && /\/api\/plans$/.test(url);
+    await page.click('#plan-run');
+    await page.waitForFunction(() => ['ok', 'error', 'release_impossible', 'no_candidate', 'release_not_reachable'].includes(document.getElementById('plan-status').dataset.state)
+      || document.getElementById('plan-status').dataset.verdict, null, { timeout: 55000 });
+    allowed = null;
+    await page.evaluate(() => window.throwmap.frameRobot([1000, 0, -1]));
+    await page.click('#cam-oblique');
+    await page.waitForTimeout(200);
+    const v = await page.evaluate(ROBOT_IN_VIEW);
+    expect(v.inside && v.heightPx > 60, `the robot is not in view with a 1000 m target: ${JSON.stringify(v)}`);
+    await shot('09-far-target');
+    await page.click('#plan-load-preset');
+  });
+
+  await step('stored-lists', 30000, async () => {
+    await page.click('#stored-panel > summary');
+    await page.waitForFunction(() => document.querySelectorAll('#stored-plans li[data-id]').length > 0 && document.querySelectorAll('#stored-simulations li[data-id]').length > 0, null, { timeout: 10000 });
+    expect(await page.$$eval('#stored-maps li[data-id]', (l) => l.length) >= 1, 'no stored maps listed');
+    const sims = await page.$$eval('#stored-simulations li[data-id]', (l) => l.map((x) => x.dataset.id));
+    await page.click(`#stored-simulations li[data-id="${sims[sims.length - 1]}"] button.danger`);
+    await page.waitForFunction((n) => document.querySelectorAll('#stored-simulations li[data-id]').length === n - 1, sims.length, { timeout: 10000 });
+    const gone = await page.evaluate((id) => fetch(`api/simulations/${id}`).then((r) => r.status), sims[sims.length - 1]);
+    expect(gone === 404, `the deleted simulation is still on the server (${gone})`);
+    await shot('10-stored');
+  });
+
+  await step('keyboard-theme-layout', 30000, async () => {
+    await page.click('#viewport canvas');  // focus off the inputs
+    await page.keyboard.press('1');
+    const dir = await page.evaluate(() => { const v = window.throwmap.viewer; const p = v.camera.position.clone().sub(v.controls.target).normalize(); return [p.x, p.y, p.z]; });
+    expect(dir[0] > 0.95, `key 1 did not give the front view: ${dir}`);
+    await page.keyboard.press('4');
+    await page.keyboard.press('f');
+    await page.keyboard.press('[');
+    expect(await page.evaluate(() => document.body.classList.contains('sidebar-collapsed')), '[ did not collapse the side panel');
+    const w = await page.evaluate(() => document.getElementById('viewport').clientWidth);
+    expect(w > 1300, `the 3D view did not take the width (${w} px)`);
+    await shot('11-sidebar-collapsed');
+    await page.keyboard.press('[');
+    await page.click('#theme-toggle');  // auto -> light
+    await page.click('#theme-toggle');  // light -> dark
+    expect(await page.evaluate(() => document.documentElement.dataset.theme) === 'dark', 'no dark theme');
+    await shot('12-dark');
+    await page.click('#theme-toggle');  // back to auto (light under a light system)
+    // at 1024x768 with the plots open the 3D view keeps a usable height
+    await page.setViewportSize(SMALL);
+    await page.evaluate(() => { document.getElementById('plots-panel').open = true; });
+    await page.waitForTimeout(300);
+    const h = await page.evaluate(() => document.getElementById('viewport').clientHeight);
+    expect(h >= 260, `the 3D view is ${h} px high at 1024x768 with the plots open`);
+    await page.setViewportSize(BIG);
+    // dark theme from the system preference
+    const ctx = await browser.newContext({ viewport: BIG, colorScheme: 'dark' });
+    const p = await ctx.newPage();
+    watch(p);
+    await p.goto(base);
+    await p.waitForFunction(() => document.body.dataset.ready, null, { timeout: 30000 });
+    expect(await p.evaluate(() => document.documentElement.dataset.theme) === 'dark', 'prefers-color-scheme: dark is not followed');
+    await ctx.close();
   });
 
   await step('screenshot-download', 20000, async () => {

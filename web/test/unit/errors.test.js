@@ -45,3 +45,16 @@ test('network and abort errors are described', () => {
   assert.equal(describeError({ name: 'AbortError' }), 'cancelled');
   assert.equal(describeError(new Error('boom')), 'boom');
 });
+
+test('an envelope prefix goes to the field inside it, and only then to the envelope', () => {
+  const sim = ['dt', 'interpolation', 'bandwidth_hz', 'plan', 'options'];
+  assert.equal(matchField(sim, 'options.dt'), 'dt');
+  assert.equal(matchField(sim, 'options.bandwidth_hz'), 'bandwidth_hz');
+  assert.equal(matchField(sim, 'options.nothing'), 'options');
+  assert.equal(matchField(sim, 'plan'), 'plan');
+  const plan = ['target', 'pitch_deg', 'ik.gain', 'srm', 'q_initial'];
+  assert.equal(matchField(plan, 'request.pitch_deg'), 'pitch_deg');
+  assert.equal(matchField(plan, 'request.target[0]'), 'target');
+  assert.equal(matchField(plan, 'request.q_initial.RSP'), 'q_initial');
+  assert.equal(matchField(plan, 'request.unknown'), null);
+});

@@ -45,3 +45,22 @@ test('a too-long answer asks for a larger decimation', () => {
   assert.equal(nextEvery(new ApiError({ status: 422, field: 'every', detail: 'x' }), 3), 30);
   assert.equal(nextEvery(new ApiError({ status: 404, field: 'id' }), 3), null);
 });
+
+test('tick labels stay short and the range keeps the limit lines visible', async () => {
+  const { tickLabel, clipRange } = await import('../../src/series.js');
+  assert.equal(tickLabel(-20000), '-20k');
+  assert.equal(tickLabel(250000), '250k');
+  assert.equal(tickLabel(2.5e6), '2.5M');
+  assert.equal(tickLabel(0.25), '0.25');
+  assert.equal(tickLabel(0), '0');
+  assert.equal(tickLabel(1.5e-4), '1.5e-4');
+  // a spike 283x the limit: clipped at 3x, the limits inside
+  const [a, b] = clipRange(-2830, 2830, -10, 10, 3);
+  assert.ok(a < -30 && a > -34 && b > 30 && b < 34);
+  const [c, d] = clipRange(-1, 1, -10, 10, 3);
+  assert.ok(c < -10 && d > 10);
+  const [e, f] = clipRange(-2830, 2830, null, null, 3);
+  assert.ok(e < -2830 && f > 2830);
+  const [g, h] = clipRange(5, 5, null, null, null);
+  assert.ok(g < 5 && h > 5);
+});

@@ -6,7 +6,9 @@ test('slab bounds are centre +- half the thickness', () => {
   const b = slabBounds({ axis: 'y', center: -0.215, thickness: 0.01 });
   assert.equal(b.axisIndex, 1);
   assert.ok(Math.abs(b.min + 0.22) < 1e-12 && Math.abs(b.max + 0.21) < 1e-12);
-  assert.equal(slabBounds({ axis: 'x', center: 1, thickness: -3 }).min, 1);
+  assert.equal(slabBounds({ axis: 'x', center: 1, thickness: 0 }).min, 1);
+  assert.throws(() => slabBounds({ axis: 'x', center: 1, thickness: -3 }), /at least 0/);
+  assert.throws(() => slabBounds({ axis: 'x', center: 1, thickness: '' }), /numbers/);
   assert.throws(() => slabBounds({ axis: 'w', center: 0, thickness: 1 }), /axis/);
   assert.throws(() => slabBounds({ axis: 'x', center: 'a', thickness: 1 }), /numbers/);
 });
