@@ -18,7 +18,8 @@ export class JointPanel {
     this.sliders = new Map();
     this.mode = 'proxy';
     this.lastCollision = null;
-    this.updates = 0;
+    this.updates = 0;  // answered FK + collision queries
+    this.poseUpdates = 0;  // answered FK queries (the first picture needs only these)
 
     this.status = el('div', { class: 'collision-status', id: 'collision-status', 'aria-live': 'polite', text: 'checking…' });
     this.pairs = el('ul', { class: 'pairs', id: 'collision-pairs' });
@@ -83,19 +84,24 @@ export class JointPanel {
   async query() {
     const q = { ...this.q };
     try {
-      const [fk, col] = await Promise.all([
-        this.api.post('robot/fk', { q }),
-        this.api.post('robot/collision', { q, mode: this.mode }),
-      ]);
+      // The poses are placed as soon as they arrive; the collision check may take longer.
+      const fk = this.api.post('robot/fk', { q }).then((res) => {
+        this.onPoses(posesFromFk(res));
+        ++this.poseUpdates;
+      });
+      const [, col] = await Promise.all([fk, this.api.post('robot/collision', { q, mode: this.mode })]);
       this.error.textContent = '';
-      for (const s of this.sliders.values()) s.input.classList.remove('invalid');
-      this.onPoses(posesFromFk(fk));
+      for (const s of this.sliders.values()) {
+        s.input.classList.remove('invalid');
+        s.input.removeAttribute('aria-invalid');
+      }
       this.showCollision(col);
       ++this.updates;
     } catch (e) {
       this.error.textContent = describeError(e);
       const name = e.field?.startsWith('q.') ? e.field.slice(2) : null;
       this.sliders.get(name)?.input.classList.add('invalid');
+      this.sliders.get(name)?.input.setAttribute('aria-invalid', 'true');
     }
   }
 

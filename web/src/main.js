@@ -88,28 +88,38 @@ function loadProgress(label) {
   };
 }
 
-async function loadShapes(robot, set, onProgress) {
+async function fetchShapes(set, onProgress) {
   const [index, buffer] = await Promise.all([
     api.get('robot/meshes', { set }),
     api.binary('robot/meshes.bin', { set }, { onProgress }),
   ]);
-  robot.setShapes(set, buildLinkShapes(index, buffer, { color: SET_COLORS[set] }));
-  return buffer.byteLength;
+  return { index, buffer };
 }
 
 async function start() {
+  // Everything the first picture needs, requested before any other work: a tunnel's
+  // latency is paid once, and the WebGL start-up below overlaps the transfers.
+  const meta = Promise.all([api.get('robot'), api.get('robot/joints')]);
+  const proxyData = fetchShapes('collision');
+  // The shells' download starts at once too: it takes the link's bandwidth for seconds,
+  // while the proxies (70 kB) are in after a fraction of one, and the page start-up is
+  // CPU time that overlaps it.
+  const progress = loadProgress('shell meshes');
+  const shellData = fetchShapes('visual', (n, total) => progress.update(n, total));
+  shellData.catch(() => {});  // reported below, where it is awaited
+  meta.catch(() => {});
   const viewer = new Viewer($('#viewport'));
   onTheme = (t) => viewer.setTheme(t);
   applyTheme();
   say('loading the robot…');
-  // Everything the first picture needs, in parallel: a tunnel's latency is paid once.
-  const [info, { joints }] = await Promise.all([api.get('robot'), api.get('robot/joints')]);
+  const [info, { joints }] = await meta;
   $('#robot-name').textContent = `${info.name} · ${info.nq} joints`;
   const robot = new RobotView(info.links.map((l) => l.name));
   viewer.add(robot.group);
   const app = { api, viewer, robot, poses: new Map(), plan: null, sim: null, timings: {} };
   window.throwmap = app;  // for the browser tests and the console
-  const proxies = loadShapes(robot, 'collision');
+  const proxies = proxyData.then(({ index, buffer }) =>
+    robot.setShapes('collision', buildLinkShapes(index, buffer, { color: SET_COLORS.collision })));
 
   // View panel
   const view = $('#view-panel .body');
@@ -138,18 +148,22 @@ async function start() {
   }
 
   // Joints, with live collision
+  let firstPoses;
+  const posesIn = new Promise((resolve) => { firstPoses = resolve; });
   const jointPanel = new JointPanel($('#joints-panel .body'), {
     api, joints,
     onPoses: (poses) => {
       app.poses = poses;
       robot.applyPoses(poses);
       srm?.placeInBase();
-      viewer.requestRender();
+      firstPoses();
+      // Before the first picture (camera framed) a frame would be software-rendered for nothing.
+      if (app.drawn) viewer.requestRender();
     },
     onCollision: (links) => { robot.setColliding(links); viewer.requestRender(); },
   });
   app.joints = jointPanel;
-  jointPanel.setAll({});
+  jointPanel.setAll({});  // the first FK: poses for the first picture
 
   // SRM
   const srm = new SrmPanel($('#srm-panel .body'), {
@@ -278,7 +292,8 @@ async function start() {
   // Geometry: the proxies (small) drawn as soon as they and the first FK arrive; the
   // shells (about 10 MB, 2.6 MB gzipped) swapped in when they have arrived.
   await proxies;
-  await waitFor(() => jointPanel.updates > 0, 15000);
+  await Promise.race([posesIn, new Promise((r) => setTimeout(r, 15000))]);
+  app.drawn = true;
   const b = robot.bounds();
   viewer.setGround(b.min.z);
   frameRobot(null);
@@ -287,10 +302,10 @@ async function start() {
   await nextFrame();
   app.timings.firstDraw = performance.now();  // ms since navigation
   document.body.dataset.drawn = 'true';
-  const progress = loadProgress('shell meshes');
   say('robot drawn (collision proxies); loading the shell meshes…');
   try {
-    await loadShapes(robot, 'visual', (n, total) => progress.update(n, total));
+    const { index, buffer } = await shellData;
+    robot.setShapes('visual', buildLinkShapes(index, buffer, { color: SET_COLORS.visual }));
   } catch (e) {
     say(`shell meshes: ${describeError(e)} (showing the proxies)`, 'error');
   } finally {
@@ -311,7 +326,7 @@ async function start() {
   if (want.cam) viewer.setCameraState(want.cam);
   restoring = false;
   writeHash({});
-  installShortcuts({ viewer, playback, frameRobot: () => { frameRobot(app.plan?.request?.target ?? null); viewer.frame(); } });
+  installShortcuts({ viewer, playback, frameRobot: () => { frameRobot(app.plan?.request?.target ?? null); viewer.reframe(); } });
   await nextFrame();
   app.timings.ready = performance.now();
   document.body.dataset.ready = 'true';
@@ -339,14 +354,6 @@ function installShortcuts({ viewer, playback, frameRobot }) {
 }
 
 const nextFrame = () => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r)));
-
-function waitFor(cond, ms) {
-  return new Promise((resolve) => {
-    const t0 = performance.now();
-    const check = () => (cond() || performance.now() - t0 > ms ? resolve() : setTimeout(check, 50));
-    check();
-  });
-}
 
 start().catch((e) => {
   say(`could not start: ${describeError(e)}`, 'error');

@@ -174,7 +174,7 @@ export class Viewer {
   }
 
   // Back to the last fitted box (the F key).
-  frame() {
+  reframe() {
     if (this.home) {
       this.focus.copy(this.home.focus);
       this.radius = this.home.radius;

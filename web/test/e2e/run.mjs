@@ -79,14 +79,17 @@ async function startServer() {
 const BIG = { width: 1440, height: 900 };
 const SMALL = { width: 1024, height: 768 };
 
-// In the page from its first script on: every 100 ms a quarter-size copy of the 3D view
+// In the page from its first script on: every 50 ms, when a new frame was drawn, a quarter-size copy of the 3D view
 // with its time and the camera it was drawn with, until the page is ready.
 const SAMPLER = `(() => {
   window.__samples = [];
+  let seen = -1;
   const tick = () => {
     const c = document.querySelector('#viewport canvas');
     const v = window.throwmap?.viewer;
-    if (c && c.width > 4 && v) {
+    // only frames not seen yet: a copy of the canvas costs a GPU readback
+    if (c && c.width > 4 && v && v.lastInfo.frames !== seen) {
+      seen = v.lastInfo.frames;
       const w = Math.max(1, c.width >> 2), h = Math.max(1, c.height >> 2);
       const t = document.createElement('canvas');
       t.width = w; t.height = h;
@@ -94,7 +97,7 @@ const SAMPLER = `(() => {
       g.drawImage(c, 0, 0, w, h);
       window.__samples.push({ t: performance.now(), w, h, cam: v.cameraState().map((x) => x.toFixed(5)).join(), px: g.getImageData(0, 0, w, h).data });
     }
-    if (document.body?.dataset.ready !== 'true') setTimeout(tick, 100);
+    if (document.body?.dataset.ready !== 'true') setTimeout(tick, 50);
   };
   setTimeout(tick, 20);
 })()`;
@@ -378,10 +381,13 @@ async function main() {
     await page.click('#step-fwd');
     await page.click('#step-fwd');
     const after = await page.textContent('#time');
-    expect(before !== after && /frame 3\//.test(after), `stepping did not move the timeline: ${before} -> ${after}`);
+    const frameOf = (t) => Number(/frame (\d+)\//.exec(t)?.[1]);
+    expect(frameOf(after) === Math.min(frameOf(before) + 2, Number(/\/(\d+)/.exec(after.split('frame')[1])?.[1])),
+      `stepping did not move the timeline by two frames: ${before} -> ${after}`);
+    await page.evaluate(() => window.throwmap.playback.seek(0));
     await page.selectOption('#speed', '2');
     await page.click('#play');
-    await page.waitForFunction(() => !/frame [123]\//.test(document.getElementById('time').textContent), null, { timeout: 20000 });
+    await page.waitForFunction(() => !/frame 1\//.test(document.getElementById('time').textContent), null, { timeout: 20000 });
     await page.click('#play');  // pause
     await page.evaluate(() => { const s = document.getElementById('scrub'); s.value = '500'; s.dispatchEvent(new Event('input')); });
     await shot('06-playback');
@@ -466,7 +472,7 @@ async function main() {
     expect(await ariaInvalid('#plan-form input[name="pitch_deg"]') === 'true', 'pitch is not aria-invalid');
     await page.click('#plan-load-preset');
     // a server-side 422 on request.* marks its own field; the old plan is cleared
-    for (const [name, value] of [['t_e', '-1'], ['T_r', '0'], ['ik.max_iterations', '0'], ['solutions', '0']]) {
+    for (const [name, value] of [['t_e', '100'], ['T_r', '0'], ['ik.max_iterations', '0'], ['solutions', '0']]) {
       await page.click('#plan-load-preset');
       await page.fill(`#plan-form input[name="${name}"]`, value);
       await page.click('#plan-run');
@@ -506,7 +512,7 @@ async function main() {
     const sims = await page.$$eval('#stored-simulations li[data-id]', (l) => l.map((x) => x.dataset.id));
     await page.click(`#stored-simulations li[data-id="${sims[sims.length - 1]}"] button.danger`);
     await page.waitForFunction((n) => document.querySelectorAll('#stored-simulations li[data-id]').length === n - 1, sims.length, { timeout: 10000 });
-    const gone = await page.evaluate((id) => fetch(`api/simulations/${id}`).then((r) => r.status), sims[sims.length - 1]);
+    const gone = (await page.request.get(`${base}api/simulations/${sims[sims.length - 1]}`)).status();
     expect(gone === 404, `the deleted simulation is still on the server (${gone})`);
     await shot('10-stored');
   });
