@@ -43,8 +43,8 @@ export class Api {
       throw err;
     }
     if (as === 'arrayBuffer') return { data: await readWithProgress(res, onProgress), status: res.status, headers: res.headers };
+    const text = await res.text();  // read even when empty: an unread body is reported as an aborted request
     if (res.status === 204) return { data: null, status: 204, headers: res.headers };
-    const text = await res.text();
     let data;
     try {
       data = text ? JSON.parse(text) : null;

@@ -109,7 +109,7 @@ async function start() {
   shellData.catch(() => {});  // reported below, where it is awaited
   meta.catch(() => {});
   const viewer = new Viewer($('#viewport'));
-  onTheme = (t) => viewer.setTheme(t);
+  onTheme = (t) => { viewer.setTheme(t); window.throwmap?.plots?.draw(); };
   applyTheme();
   say('loading the robot…');
   const [info, { joints }] = await meta;
@@ -139,7 +139,10 @@ async function start() {
     el('label', { class: 'field' }, el('span', { class: 'field-label', text: 'robot' }), display),
     el('div', { class: 'row presets' }, ...PRESET_NAMES.map((p, i) => el('button', { type: 'button', id: `cam-${p}`, text: p,
       title: `camera: ${p} (${i + 1})`, onclick: () => viewer.setPreset(p) }))),
-    el('div', { class: 'row toggles' }, ...toggles), tree, shot);
+    el('div', { class: 'row toggles' }, ...toggles),
+    el('label', { title: 'a software renderer orbits the proxies about twice as fast as the shells' },
+      el('input', { type: 'checkbox', id: 'lod' }), ' proxies while orbiting'),
+    tree, shot);
   function hideRobot(hidden) {
     robot.group.visible = !hidden;
     $('#show-robot').checked = !hidden;
@@ -287,7 +290,12 @@ async function start() {
     const h = formatHashState({ ...hashState, cam: viewer.cameraState() }, location.hash);
     if (h !== location.hash) history.replaceState(null, '', h || location.pathname + location.search);
   }
-  viewer.onCameraEnd = () => writeHash({});
+  // Proxies while orbiting (when asked), the shells again when the camera stops.
+  viewer.onCameraStart = () => { if ($('#lod').checked) robot.setLod(true); };
+  viewer.onCameraEnd = () => {
+    if (robot.lod) { robot.setLod(false); viewer.requestRender(); }
+    writeHash({});
+  };
 
   // Geometry: the proxies (small) drawn as soon as they and the first FK arrive; the
   // shells (about 10 MB, 2.6 MB gzipped) swapped in when they have arrived.

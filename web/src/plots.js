@@ -64,7 +64,7 @@ export class PlotsPanel {
       const data = plotData(this.series.t, joint, plot, limits);
       const [lo, hi] = plot.limits(limits);
       const clip = this.clip.checked;
-      const axis = { stroke: 'currentColor', grid: { stroke: 'rgba(127,127,127,0.2)' }, ticks: { stroke: 'rgba(127,127,127,0.4)' } };
+      const axis = { stroke: themeText(), grid: { stroke: 'rgba(127,127,127,0.2)' }, ticks: { stroke: 'rgba(127,127,127,0.4)' } };
       const opts = {
         title: `${joint.name} ${plot.title}`,
         width,
@@ -143,4 +143,9 @@ export class PlotsPanel {
     const w = this.plotWidth();
     for (const c of this.charts) c.setSize({ width: w, height: 170 });
   }
+}
+
+// uPlot draws on a canvas, where CSS colours do not apply: read the theme's text colour.
+function themeText() {
+  return getComputedStyle(document.documentElement).getPropertyValue('--text').trim() || '#111827';
 }

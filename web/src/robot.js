@@ -81,6 +81,7 @@ export class RobotView {
     this.display = 'visual';
     this.colliding = new Set();
     this.hasShells = false;  // until the shells arrive, 'visual' shows the proxies
+    this.lod = false;
     this.hidden = new Set();  // links the scene tree has switched off
   }
 
@@ -107,7 +108,15 @@ export class RobotView {
   // What is drawn now: 'visual' before the shells arrive draws the proxies (a tunnel
   // brings the 10 MB of shells seconds after the 0.3 MB of proxies).
   get shown() {
-    return this.display === 'visual' && !this.hasShells ? 'collision' : this.display;
+    return this.display === 'visual' && (!this.hasShells || this.lod) ? 'collision' : this.display;
+  }
+
+  // Level of detail: while the camera moves, 'visual' draws the proxies (a software
+  // renderer orbits them about twice as fast as the 271k-triangle shells).
+  setLod(on) {
+    if (this.lod === on) return;
+    this.lod = on;
+    this.applyDisplay();
   }
 
   applyDisplay() {
@@ -116,7 +125,7 @@ export class RobotView {
     for (const [name, l] of this.links) {
       l.frame.visible = !this.hidden.has(name);
       if (l.visual) {
-        l.visual.visible = this.display !== 'collision';
+        l.visual.visible = shown !== 'collision';
         const m = l.visual.userData.material;
         m.transparent = both;
         m.opacity = both ? 0.3 : 1;

@@ -5,6 +5,7 @@ import * as THREE from 'three';
 import { waitForJob } from './api.js';
 import { el, SpecForm } from './dom.js';
 import { describeError } from './errors.js';
+import { TARGET_RADIUS_M } from './feasibility.js';
 import { formatEta, formatNumber, formatPercent } from './format.js';
 import { SIM_FIELDS } from './plan_fields.js';
 import { posesFromFrame } from './poses.js';
@@ -93,6 +94,9 @@ export class SimPanel {
     this.poses = null;
     this.series = null;
     this.viewer.setOverlay('simulation', null);
+    this.status.textContent = '';
+    delete this.status.dataset.state;
+    this.progress.value = 0;
     this.summary.replaceChildren();
     this.events.replaceChildren();
     this.downloads.replaceChildren();
@@ -123,11 +127,13 @@ export class SimPanel {
     this.showDownloads(sim);
     const landed = r.status === 'landed' && r.landing?.landed !== false;
     const err = r.landing?.error;
+    const hit = landed && Number(err) <= TARGET_RADIUS_M;
     this.status.textContent = landed
-      ? `simulation ${String(sim.id).slice(0, 8)}: landed ${formatNumber(err, 3)} m from the target`
+      ? `simulation ${String(sim.id).slice(0, 8)}: landed ${formatNumber(err, 3)} m from the target (${hit ? 'a hit' : `a miss: the target's radius is ${TARGET_RADIUS_M} m`})`
       : `simulation ${String(sim.id).slice(0, 8)} failed: ${failureText(r, sim)}`;
     this.status.dataset.state = landed ? 'done' : 'failed';
-    this.say(this.status.textContent, landed ? 'good' : 'error');
+    this.status.dataset.hit = String(hit);
+    this.say(this.status.textContent, hit ? 'good' : 'error');
     this.onResult?.(sim, poses, series);
   }
 

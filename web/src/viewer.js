@@ -39,8 +39,10 @@ export class Viewer {
     this.camera.up.set(0, 0, 1);
     this.controls = new OrbitControls(this.camera, this.renderer.domElement);
     this.controls.addEventListener('change', () => this.requestRender());
+    this.controls.addEventListener('start', () => this.onCameraStart?.());
     this.controls.addEventListener('end', () => this.onCameraEnd?.());
     this.onCameraEnd = null;
+    this.onCameraStart = null;
 
     this.scene.add(new THREE.HemisphereLight(0xffffff, 0x667788, 2.2));
     const sun = new THREE.DirectionalLight(0xffffff, 1.6);

@@ -19,6 +19,7 @@ import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
 import { chromium } from 'playwright-core';
+import { throttledLoad } from './throttle.mjs';
 
 function arg(name, fallback) {
   const i = process.argv.indexOf(`--${name}`);
@@ -79,74 +80,6 @@ async function startServer() {
 const BIG = { width: 1440, height: 900 };
 const SMALL = { width: 1024, height: 768 };
 
-// In the page from its first script on: every 50 ms, when a new frame was drawn, a quarter-size copy of the 3D view
-// with its time and the camera it was drawn with, until the page is ready.
-const SAMPLER = `(() => {
-  window.__samples = [];
-  let seen = -1;
-  const tick = () => {
-    const c = document.querySelector('#viewport canvas');
-    const v = window.throwmap?.viewer;
-    // only frames not seen yet: a copy of the canvas costs a GPU readback
-    if (c && c.width > 4 && v && v.lastInfo.frames !== seen) {
-      seen = v.lastInfo.frames;
-      const w = Math.max(1, c.width >> 2), h = Math.max(1, c.height >> 2);
-      const t = document.createElement('canvas');
-      t.width = w; t.height = h;
-      const g = t.getContext('2d', { willReadFrequently: true });
-      g.drawImage(c, 0, 0, w, h);
-      window.__samples.push({ t: performance.now(), w, h, cam: v.cameraState().map((x) => x.toFixed(5)).join(), px: g.getImageData(0, 0, w, h).data });
-    }
-    if (document.body?.dataset.ready !== 'true') setTimeout(tick, 50);
-  };
-  setTimeout(tick, 20);
-})()`;
-
-// After ready: the robot's screen region (its bounds projected), the view without the
-// robot as the background, and the first sample with the final camera whose robot
-// region differs from that background. Samples with another camera count as "not
-// drawn": the measure can only be late, never early.
-const ROBOT_PIXELS = () => {
-  const app = window.throwmap;
-  const v = app.viewer;
-  const c = v.renderer.domElement;
-  const s = window.__samples;
-  const last = s[s.length - 1];
-  const w = last.w, h = last.h;
-  const box = app.robot.bounds();
-  let x0 = Infinity, y0 = Infinity, x1 = -Infinity, y1 = -Infinity;
-  for (let i = 0; i < 8; ++i) {
-    const p = box.min.clone();
-    if (i & 1) p.x = box.max.x; if (i & 2) p.y = box.max.y; if (i & 4) p.z = box.max.z;
-    p.project(v.camera);
-    const x = (p.x + 1) / 2 * w, y = (1 - p.y) / 2 * h;
-    x0 = Math.min(x0, x); x1 = Math.max(x1, x); y0 = Math.min(y0, y); y1 = Math.max(y1, y);
-  }
-  x0 = Math.max(0, Math.floor(x0)); y0 = Math.max(0, Math.floor(y0)); x1 = Math.min(w, Math.ceil(x1)); y1 = Math.min(h, Math.ceil(y1));
-  app.robot.group.visible = false;
-  v.renderer.render(v.scene, v.camera);
-  const t = document.createElement('canvas');
-  t.width = w; t.height = h;
-  const g = t.getContext('2d', { willReadFrequently: true });
-  g.drawImage(c, 0, 0, w, h);
-  const ref = g.getImageData(0, 0, w, h).data;
-  app.robot.group.visible = true;
-  v.renderer.render(v.scene, v.camera);
-  const cam = v.cameraState().map((x) => x.toFixed(5)).join();
-  const area = Math.max(1, (x1 - x0) * (y1 - y0));
-  let firstMs = null;
-  for (const smp of s) {
-    if (smp.cam !== cam || smp.w !== w || smp.h !== h) continue;
-    let n = 0;
-    for (let y = y0; y < y1; ++y) for (let x = x0; x < x1; ++x) {
-      const k = 4 * (y * w + x);
-      if (Math.abs(smp.px[k] - ref[k]) + Math.abs(smp.px[k + 1] - ref[k + 1]) + Math.abs(smp.px[k + 2] - ref[k + 2]) > 60) ++n;
-    }
-    if (n > Math.max(30, 0.05 * area)) { firstMs = smp.t; break; }
-  }
-  return { firstMs, firstDrawMs: app.timings.firstDraw, readyMs: app.timings.ready, samples: s.length, regionPx: area };
-};
-
 // The robot's projected bounds: centre inside the view and its height in pixels.
 const ROBOT_IN_VIEW = () => {
   const v = window.throwmap.viewer;
@@ -159,8 +92,10 @@ const ROBOT_IN_VIEW = () => {
 };
 
 const results = [];
+let currentStep = '';
 async function step(name, ms, fn) {
   if (ONLY && !ONLY.split(',').includes(name)) return;
+  currentStep = name;
   const t0 = Date.now();
   let timer;
   try {
@@ -201,10 +136,10 @@ async function main() {
       if (m.type() !== 'error') return;
       const url = m.location()?.url ?? '';
       if (allowed && allowed(m.text(), url)) return;
-      consoleErrors.push(`${m.text()} ${url}`);
+      consoleErrors.push(`[${currentStep}] ${m.text()} ${url}`);
     });
     p.on('pageerror', (e) => consoleErrors.push(`pageerror: ${e.message}`));
-    p.on('requestfailed', (r) => consoleErrors.push(`request failed: ${r.url()} ${r.failure()?.errorText}`));
+    p.on('requestfailed', (r) => consoleErrors.push(`[${currentStep}] request failed: ${r.method()} ${r.url()} ${r.failure()?.errorText}`));
   };
   watch(page);
   // Every view at both sizes: name-1440x900.png and name-1024x768.png.
@@ -235,40 +170,15 @@ async function main() {
 
   await step('throttled-load', 40000, async () => {
     // A cold page in a fresh context over an emulated tunnel: 5 Mbit/s down and up, 80 ms.
-    const ctx = await browser.newContext({ viewport: BIG });
-    const p = await ctx.newPage();
-    watch(p);
-    await p.addInitScript(SAMPLER);
-    const cdp = await ctx.newCDPSession(p);
-    await cdp.send('Network.enable');
-    await cdp.send('Network.setCacheDisabled', { cacheDisabled: true });
-    await cdp.send('Network.emulateNetworkConditions', { offline: false, latency: 80, downloadThroughput: 5e6 / 8, uploadThroughput: 5e6 / 8 });
-    await p.goto(base);
-    await p.waitForFunction(() => document.body.dataset.ready, null, { timeout: 30000 });
-    expect(await p.evaluate(() => document.body.dataset.ready) === 'true', `page did not start: ${await p.textContent('#status')}`);
-    const r = await p.evaluate(ROBOT_PIXELS);
-    const res = await p.evaluate(() => performance.getEntriesByType('resource').map((e) => ({
-      url: e.name.replace(/^https?:\/\/[^/]+\//, ''), transfer: e.transferSize, encoded: e.encodedBodySize, decoded: e.decodedBodySize })));
-    const sum = (f) => res.filter(f).reduce((a, e) => ({ transfer: a.transfer + e.transfer, decoded: a.decoded + e.decoded }), { transfer: 0, decoded: 0 });
-    const report = {
-      link: '5 Mbit/s, 80 ms (CDP Network.emulateNetworkConditions)',
-      robot_pixels_ms: r.firstMs, first_draw_ms: r.firstDrawMs, ready_ms: r.readyMs, samples: r.samples, region_px: r.regionPx,
-      bytes_robot_meshes: sum((e) => /api\/robot\/meshes/.test(e.url)),
-      bytes_proxies: sum((e) => /meshes(\.bin)?\?set=collision/.test(e.url)),
-      bytes_shells: sum((e) => /meshes(\.bin)?\?set=visual/.test(e.url)),
-      bytes_page: sum((e) => !/api\//.test(e.url)),
-      bytes_all: sum(() => true),
-      resources: res,
-    };
+    const report = await throttledLoad(browser, base, { viewport: BIG, watch, screenshot: path.join(ARTIFACTS, '01b-throttled-ready-1440x900.png') });
     fs.writeFileSync(path.join(ARTIFACTS, 'throttled-load.json'), JSON.stringify(report, null, 1));
-    console.log(`e2e: throttled: robot pixels at ${Math.round(r.firstMs)} ms, ready at ${Math.round(r.readyMs)} ms; ` +
+    console.log(`e2e: throttled: robot pixels at ${Math.round(report.robot_pixels_ms)} ms, ready at ${Math.round(report.ready_ms)} ms; ` +
       `robot meshes ${report.bytes_robot_meshes.transfer} B over the wire (${report.bytes_robot_meshes.decoded} B decoded)`);
-    expect(r.firstMs !== null && r.firstMs <= 3000, `the robot was not drawn within 3 s of navigation (first robot pixels: ${r.firstMs} ms; ${r.samples} samples)`);
-    expect(r.readyMs <= 8000, `the page was not ready within 8 s (${r.readyMs} ms)`);
-    const shells = res.find((e) => /meshes\.bin\?set=visual/.test(e.url));
+    expect(report.robot_pixels_ms !== null && report.robot_pixels_ms <= 3000,
+      `the robot was not drawn within 3 s of navigation (first robot pixels: ${report.robot_pixels_ms} ms; ${report.samples} samples)`);
+    expect(report.ready_ms <= 8000, `the page was not ready within 8 s (${report.ready_ms} ms)`);
+    const shells = report.resources.find((e) => /meshes\.bin\?set=visual/.test(e.url));
     expect(shells && shells.encoded > 0 && shells.encoded < 0.5 * shells.decoded, `the shells were not sent compressed: ${JSON.stringify(shells)}`);
-    await p.screenshot({ path: path.join(ARTIFACTS, '01b-throttled-ready-1440x900.png') });
-    await ctx.close();
   });
 
   await step('collision', 30000, async () => {
@@ -436,6 +346,18 @@ async function main() {
     expect(/not a number/.test(await fieldError('#sim-form', 'bandwidth_hz')), 'badInput is not an error');
     await page.fill('#sim-form input[name="bandwidth_hz"]', '');
     allowed = null;
+    // a diverged run (the servo unstable at this dt) is a failure, not a landing at 0, 0, 0
+    await page.fill('#sim-form input[name="bandwidth_hz"]', '200');
+    await page.fill('#sim-form input[name="dt"]', '0.005');
+    await page.click('#sim-run');
+    await page.waitForFunction(() => ['done', 'error', 'failed'].includes(document.getElementById('sim-status').dataset.state), null, { timeout: 25000 });
+    const st = await page.textContent('#sim-status');
+    expect(await page.getAttribute('#sim-status', 'data-state') === 'failed' && /diverged/.test(st), `a diverged run is not shown as a failure: ${st}`);
+    expect(await page.getAttribute('#landing-error', 'data-state') === 'failed', 'the landing error does not say failed');
+    expect(/failed/.test(await page.textContent('#status')), `the status line does not say failed: ${await page.textContent('#status')}`);
+    await shot('07b-simulation-diverged');
+    await page.fill('#sim-form input[name="bandwidth_hz"]', '');
+    await page.fill('#sim-form input[name="dt"]', '');
     // simulate again so the reload step has a simulation to restore
     await page.click('#sim-run');
     await page.waitForFunction(() => ['done', 'error', 'failed'].includes(document.getElementById('sim-status').dataset.state), null, { timeout: 25000 });

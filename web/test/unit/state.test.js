@@ -81,3 +81,10 @@ test('a body is read with progress against the plain length', async () => {
   assert.equal((await readWithProgress(mk({}))).byteLength, 5);
   assert.equal(formatBytes(1.2e6, 9.8e6), '1.2 / 9.8 MB');
 });
+
+test('a failed simulation is described in words', async () => {
+  const { failureText } = await import('../../src/sim.js');
+  assert.match(failureText({ status: 'diverged', message: 'joint LWY faster than 500 rad/s' }), /diverged.*LWY/);
+  assert.match(failureText({ status: 'time_cap' }), /did not land/);
+  assert.equal(failureText(null, { state: 'failed', error: 'boom' }), 'boom');
+});
