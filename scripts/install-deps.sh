@@ -13,7 +13,7 @@ if [[ $(id -u) -ne 0 ]]; then SUDO="sudo"; fi
 
 RUNTIME_PKGS=(
   libbullet3.24 libassimp5 liburdfdom-model3.0 liburdfdom-world3.0 libtinyxml2.6.2v5
-  libconsole-bridge1.0 libfcl0.7 libpng16-16
+  libconsole-bridge1.0 libfcl0.7 libpng16-16 zlib1g
   libegl1 libegl-mesa0 libgl1-mesa-dri libgles2 libopengl0 ca-certificates curl
 )
 BUILD_PKGS=(
@@ -21,7 +21,7 @@ BUILD_PKGS=(
   libbullet-dev libeigen3-dev libassimp-dev libboost1.81-dev nlohmann-json3-dev
   liburdfdom-dev libtinyxml-dev libfcl-dev libcli11-dev libnanoflann-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  libpng-dev libstb-dev libegl-dev libgles-dev libgl1-mesa-dri libegl-mesa0
+  libpng-dev zlib1g-dev libstb-dev libegl-dev libgles-dev libgl1-mesa-dri libegl-mesa0
   curl python3
   wrk clang libclang-rt-14-dev
   gnuplot-nox ffmpeg

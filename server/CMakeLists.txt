@@ -1,6 +1,8 @@
 # throwmap_server: router + handlers (pure Request -> Response), the job system and the
 # Beast listener; throwmap-server: the binary. No kinematics or collision logic here.
 find_package(Boost 1.81 REQUIRED)
+# zlib: gzip Content-Encoding of the mesh and point buffers (src/compress.cpp).
+find_package(ZLIB REQUIRED)
 
 # The OpenAPI document is embedded so the binary serves it from any directory.
 set(THROWMAP_OPENAPI_JSON ${CMAKE_CURRENT_SOURCE_DIR}/openapi.json)
@@ -14,7 +16,7 @@ add_library(throwmap::server ALIAS throwmap_server)
 target_include_directories(throwmap_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                            PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_SOURCE_DIR}/cli)
 target_link_libraries(throwmap_server PUBLIC throwmap::core nlohmann_json::nlohmann_json CLI11::CLI11 Threads::Threads
-                                      Boost::headers)
+                                      Boost::headers ZLIB::ZLIB)
 target_compile_definitions(throwmap_server PRIVATE
   THROWMAP_VERSION="${PROJECT_VERSION}"
   THROWMAP_WEB_DIR="${CMAKE_SOURCE_DIR}/web"

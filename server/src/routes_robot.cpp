@@ -1,4 +1,8 @@
 // The loaded robot: summary, joints, meshes for the viewer, forward kinematics.
+#include <map>
+#include <mutex>
+
+#include "compress.hpp"
 #include "json_util.hpp"
 #include "throwmap/kinematics.hpp"
 #include "throwmap/server/app.hpp"
@@ -6,6 +10,21 @@
 namespace throwmap::server {
 
 namespace {
+
+// gzip copies of the two mesh buffers, by ETag (the buffers never change while serving).
+class GzipByEtag {
+ public:
+  std::shared_ptr<const std::string> get(const std::string& etag, const std::string& plain) {
+    std::lock_guard lock(mutex_);
+    auto& slot = entries_[etag];
+    if (!slot) slot = std::make_shared<const std::string>(gzip_compress(plain));
+    return slot;
+  }
+
+ private:
+  std::mutex mutex_;
+  std::map<std::string, std::shared_ptr<const std::string>> entries_;
+};
 
 bool collision_set(const Request& req) {
   const std::string set = req.query_value("set").value_or("visual");
@@ -73,14 +92,18 @@ void add_robot_routes(App& app, Router& r) {
         });
 
   r.add(Method::kGet, "/api/robot/meshes.bin", "Link mesh buffer: float32 xyz vertices and uint32 indices",
-        [&app](Request& req) {
+        [&app, gz = std::make_shared<GzipByEtag>()](Request& req) {
           const auto& set = app.meshes(collision_set(req));
           Response res;
           if (!req.if_none_match.empty() && req.if_none_match == set.etag) {
             res = Response::bytes({}, "application/octet-stream", 304);
           } else {
             res = Response::shared(set.buffer, "application/octet-stream");
+            // The plain length, for a progress bar over a compressed transfer.
+            res.headers.emplace_back("X-Uncompressed-Length", std::to_string(set.buffer->size()));
+            if (accepts_gzip(req.accept_encoding)) use_gzip(res, gz->get(set.etag, *set.buffer));
           }
+          add_vary_accept_encoding(res);
           res.headers.emplace_back("ETag", set.etag);
           res.headers.emplace_back("Cache-Control", "no-cache");
           return res;

@@ -8,6 +8,7 @@
 #include <mutex>
 
 #include "collision_entry.hpp"
+#include "compress.hpp"
 #include "json_util.hpp"
 #include "lru_cache.hpp"
 #include "srm_jobs.hpp"
@@ -156,6 +157,7 @@ std::string submit_srm_job(App& app, const SrmRequest& request, const std::strin
 void add_srm_routes(App& app, Router& r) {
   auto cache = std::make_shared<LruCache<SparseReachableMap>>(2);
   auto points = std::make_shared<LruCache<std::string>>(2);
+  auto points_gz = std::make_shared<LruCache<std::string>>(2);
 
   r.add(Method::kPost, "/api/srm", "Start building a sparse reachable map (a job; returns its id at once)",
         [&app](Request& req) {
@@ -176,19 +178,25 @@ void add_srm_routes(App& app, Router& r) {
         [&app](Request& req) { return Response::json(map_json(require_map(app, req, false))); });
 
   r.add(Method::kDelete, "/api/srm/{id}", "Delete a map (409 while it builds: cancel first)",
-        [&app, points, cache](Request& req) {
+        [&app, points, points_gz, cache](Request& req) {
           require_map(app, req, false);
           app.jobs().remove(req.param("id"));
           points->forget(req.param("id"));
+          points_gz->forget(req.param("id"));
           cache->forget(req.param("id"));
           return Response::bytes({}, "application/json", 204);
         });
 
   r.add(Method::kGet, "/api/srm/{id}/points", "The map's points: float32 x y z per point, base frame, little-endian",
-        [&app, points](Request& req) {
+        [&app, points, points_gz](Request& req) {
           const JobInfo info = require_map(app, req, true);
-          Response res = Response::shared(cached_points(*points, app.jobs(), info.id), "application/octet-stream");
-          res.headers.emplace_back("X-Point-Count", std::to_string(res.shared_body->size() / 12));
+          auto plain = cached_points(*points, app.jobs(), info.id);
+          Response res = Response::shared(plain, "application/octet-stream");
+          res.headers.emplace_back("X-Point-Count", std::to_string(plain->size() / 12));
+          res.headers.emplace_back("X-Uncompressed-Length", std::to_string(plain->size()));
+          if (accepts_gzip(req.accept_encoding))
+            use_gzip(res, points_gz->get(info.id, [&] { return std::make_shared<const std::string>(gzip_compress(*plain)); }));
+          add_vary_accept_encoding(res);
           res.headers.emplace_back("Cache-Control", "private, max-age=31536000, immutable");  // a map never changes
           return res;
         });

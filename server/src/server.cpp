@@ -143,6 +143,7 @@ class Session : public std::enable_shared_from_this<Session> {
     copy_field(http::field::authorization, req.authorization);
     copy_field(http::field::content_type, req.content_type);
     copy_field(http::field::if_none_match, req.if_none_match);
+    copy_field(http::field::accept_encoding, req.accept_encoding);
     const bool keep_alive = breq.keep_alive();
     const unsigned version = breq.version();
     Response res = server_.app.router().dispatch(req, server_.app.config().token);

@@ -4,6 +4,8 @@
 
 #include <sys/stat.h>
 
+#include "compress.hpp"
+#include "lru_cache.hpp"
 #include "throwmap/server/app.hpp"
 
 namespace fs = std::filesystem;
@@ -75,8 +77,19 @@ fs::path default_static_dir(const fs::path& web_root) {
   return {};
 }
 
+namespace {
+
+// Text compresses 3-5x (the bundled three.js most of all); images and fonts are packed already.
+bool compressible(std::string_view type) {
+  return type.rfind("text/", 0) == 0 || type == "application/json" || type == "image/svg+xml" ||
+         type == "application/xml" || type == "application/wasm";
+}
+
+}  // namespace
+
 void add_static_routes(App& app, Router& r) {
-  r.set_fallback([&app](Request& req) -> Response {
+  auto gz = std::make_shared<LruCache<std::string>>(16);  // by path + ETag: a rebuilt file is a new key
+  r.set_fallback([&app, gz](Request& req) -> Response {
     if (req.path.rfind("/api/", 0) == 0 || req.path == "/api")
       throw ApiError(404, "not_found", "no route for " + req.path);
     const fs::path& root = app.config().static_dir;
@@ -98,7 +111,10 @@ void add_static_routes(App& app, Router& r) {
       res = Response::bytes({}, mime_type(file->filename().string()), 304);
     } else {
       res = Response::bytes(read_file_bytes(*file), mime_type(file->filename().string()));
+      if (compressible(res.content_type) && res.body.size() > 1024 && accepts_gzip(req.accept_encoding))
+        use_gzip(res, gz->get(file->string() + etag, [&] { return std::make_shared<const std::string>(gzip_compress(res.body, 6)); }));
     }
+    add_vary_accept_encoding(res);
     res.headers.emplace_back("ETag", etag);
     res.headers.emplace_back("Cache-Control", "no-cache");
     res.headers.emplace_back("X-Content-Type-Options", "nosniff");

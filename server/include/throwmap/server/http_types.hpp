@@ -27,6 +27,7 @@ struct Request {
   std::string authorization;
   std::string content_type;
   std::string if_none_match;
+  std::string accept_encoding;  // gzip for the large binary answers (compress.hpp)
 
   // Filled by the router: decoded path, query parameters and {name} captures.
   std::string path;
