@@ -58,3 +58,15 @@ test('an envelope prefix goes to the field inside it, and only then to the envel
   assert.equal(matchField(plan, 'request.q_initial.RSP'), 'q_initial');
   assert.equal(matchField(plan, 'request.unknown'), null);
 });
+
+test('every plan and simulation field takes the errors the server names it by', async () => {
+  const { PLAN_FIELDS, SIM_FIELDS } = await import('../../src/plan_fields.js');
+  const plan = [...PLAN_FIELDS.map((f) => f.name), 'srm', 'preset', 'q_initial'];
+  for (const f of PLAN_FIELDS) {
+    assert.equal(matchField(plan, `request.${f.name}`), f.name);
+    assert.equal(matchField(plan, f.name), f.name);
+  }
+  assert.equal(matchField(plan, 'request.target[2]'), 'target');
+  const sim = [...SIM_FIELDS.map((f) => f.name), 'plan'];
+  for (const f of SIM_FIELDS) assert.equal(matchField(sim, `options.${f.name}`), f.name);
+});
