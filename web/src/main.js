@@ -121,6 +121,39 @@ async function start() {
   const proxies = proxyData.then(({ index, buffer }) =>
     robot.setShapes('collision', buildLinkShapes(index, buffer, { color: SET_COLORS.collision })));
 
+  // Joints, with live collision
+  let firstPoses;
+  const posesIn = new Promise((resolve) => { firstPoses = resolve; });
+  const jointPanel = new JointPanel($('#joints-panel .body'), {
+    api, joints,
+    onPoses: (poses) => {
+      app.poses = poses;
+      robot.applyPoses(poses);
+      app.srm?.placeInBase();
+      firstPoses();
+      // Before the first picture (camera framed) a frame would be software-rendered for nothing.
+      if (app.drawn) viewer.requestRender();
+    },
+    onCollision: (links) => { robot.setColliding(links); viewer.requestRender(); },
+  });
+  app.joints = jointPanel;
+  jointPanel.setAll({});  // the first FK: poses for the first picture
+
+  // The first picture: the proxies (small) as soon as they and the first FK are in, before
+  // the other panels are built (on a busy CPU that takes a while). The shells (about
+  // 10 MB, 2.7 MB gzipped) are swapped in when they have arrived.
+  await proxies;
+  await Promise.race([posesIn, new Promise((r) => setTimeout(r, 15000))]);
+  app.drawn = true;
+  const b = robot.bounds();
+  viewer.setGround(b.min.z);
+  frameRobot(null);
+  viewer.setPreset('oblique');
+  viewer.requestRender();
+  await nextFrame();
+  app.timings.firstDraw = performance.now();  // ms since navigation
+  document.body.dataset.drawn = 'true';
+
   // View panel
   const view = $('#view-panel .body');
   const display = el('select', { id: 'display', onchange: () => { robot.setDisplay(display.value); viewer.requestRender(); } },
@@ -149,24 +182,6 @@ async function start() {
     $('#srm-hide-robot').checked = hidden;
     viewer.requestRender();
   }
-
-  // Joints, with live collision
-  let firstPoses;
-  const posesIn = new Promise((resolve) => { firstPoses = resolve; });
-  const jointPanel = new JointPanel($('#joints-panel .body'), {
-    api, joints,
-    onPoses: (poses) => {
-      app.poses = poses;
-      robot.applyPoses(poses);
-      srm?.placeInBase();
-      firstPoses();
-      // Before the first picture (camera framed) a frame would be software-rendered for nothing.
-      if (app.drawn) viewer.requestRender();
-    },
-    onCollision: (links) => { robot.setColliding(links); viewer.requestRender(); },
-  });
-  app.joints = jointPanel;
-  jointPanel.setAll({});  // the first FK: poses for the first picture
 
   // SRM
   const srm = new SrmPanel($('#srm-panel .body'), {
@@ -297,19 +312,6 @@ async function start() {
     writeHash({});
   };
 
-  // Geometry: the proxies (small) drawn as soon as they and the first FK arrive; the
-  // shells (about 10 MB, 2.6 MB gzipped) swapped in when they have arrived.
-  await proxies;
-  await Promise.race([posesIn, new Promise((r) => setTimeout(r, 15000))]);
-  app.drawn = true;
-  const b = robot.bounds();
-  viewer.setGround(b.min.z);
-  frameRobot(null);
-  viewer.setPreset('oblique');
-  viewer.requestRender();
-  await nextFrame();
-  app.timings.firstDraw = performance.now();  // ms since navigation
-  document.body.dataset.drawn = 'true';
   say('robot drawn (collision proxies); loading the shell meshes…');
   try {
     const { index, buffer } = await shellData;
