@@ -252,6 +252,7 @@ async function start() {
       app.sim = null;
       playback.removeSource('simulation');
       plots.clear();
+      $('#plots-panel').open = false;
       writeHash({ sim: null });
     },
     onResult: (s, poses, series) => {

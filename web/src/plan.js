@@ -210,7 +210,10 @@ export class PlanPanel {
     ];
     if (typeof plan.method === 'string') rows.push(['method', plan.method]);
     if (typeof plan.executable === 'boolean') rows.push(['executable', plan.executable ? 'yes' : 'no']);
-    if (plan.status !== 'ok' && plan.rejected) rows.push(['rejected', JSON.stringify(plan.rejected)]);
+    if (plan.status !== 'ok' && plan.rejected && typeof plan.rejected === 'object') {
+      const why = Object.entries(plan.rejected).filter(([, n]) => Number(n) > 0).map(([k, n]) => `${String(k).replace(/_/g, ' ')}: ${n}`);
+      rows.push(['candidates rejected', why.length ? why.join(', ') : 'none']);
+    }
     this.summary.replaceChildren(el('table', { class: 'kv' }, ...rows.map(([k, v]) => el('tr', {}, el('th', { text: k }), el('td', { text: String(v) })))));
   }
 

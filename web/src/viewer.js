@@ -78,6 +78,12 @@ export class Viewer {
     this.lastInfo = { points: 0, triangles: 0, lines: 0, calls: 0, frames: 0 };
     this.setPreset('oblique');
     this.triad = this.makeTriad();
+    // Where the target is when it lies outside the view (a 1000 m throw): an arrow at the edge.
+    this.targetHint = document.createElement('div');
+    this.targetHint.className = 'target-hint';
+    this.targetHint.id = 'target-hint';
+    this.targetHint.hidden = true;
+    container.append(this.targetHint);
 
     this.resizeObserver = new ResizeObserver(() => this.resize());
     this.resizeObserver.observe(container);
@@ -105,6 +111,7 @@ export class Viewer {
     for (const fn of this.animators) again = fn(now) || again;
     this.renderer.render(this.scene, this.camera);
     this.updateTriad();
+    this.updateTargetHint();
     const r = this.renderer.info.render;
     this.lastInfo = { points: r.points, triangles: r.triangles, lines: r.lines, calls: r.calls, frames: this.lastInfo.frames + 1 };
     if (again) this.requestRender();
@@ -268,6 +275,40 @@ export class Viewer {
     });
     this.container.append(svg);
     return axes;
+  }
+
+  updateTargetHint() {
+    const hint = this.targetHint;
+    if (!hint) return;
+    if (!this.target.visible) {
+      hint.hidden = true;
+      return;
+    }
+    const p = this.target.position.clone().project(this.camera);
+    const behind = p.z > 1;
+    if (!behind && Math.abs(p.x) <= 1 && Math.abs(p.y) <= 1) {
+      hint.hidden = true;
+      return;
+    }
+    // Direction from the view centre, flipped when the target is behind the camera.
+    let x = behind ? -p.x : p.x;
+    let y = behind ? -p.y : p.y;
+    const k = 0.92 / Math.max(Math.abs(x), Math.abs(y), 1e-6);
+    x *= k;
+    y *= k;
+    const w = this.container.clientWidth;
+    const h = this.container.clientHeight;
+    const angle = Math.atan2(-y, x);
+    const dist = Math.hypot(this.target.position.x, this.target.position.y);  // from the robot's base (the world origin)
+    hint.hidden = false;
+    hint.style.left = `${((x + 1) / 2) * w}px`;
+    hint.style.top = `${((1 - y) / 2) * h}px`;
+    hint.innerHTML = '';
+    const arrow = document.createElement('span');
+    arrow.className = 'arrow';
+    arrow.textContent = '➜';
+    arrow.style.transform = `rotate(${angle}rad)`;
+    hint.append(arrow, document.createTextNode(` target ${dist < 10 ? dist.toFixed(1) : dist.toFixed(0)} m`));
   }
 
   updateTriad() {

@@ -423,6 +423,9 @@ async function main() {
     await page.waitForTimeout(200);
     const v = await page.evaluate(ROBOT_IN_VIEW);
     expect(v.inside && v.heightPx > 60, `the robot is not in view with a 1000 m target: ${JSON.stringify(v)}`);
+    await page.evaluate(() => window.throwmap.viewer.setTarget([1000, 0, -1]));
+    await page.waitForFunction(() => !document.getElementById('target-hint').hidden, null, { timeout: 5000 });
+    expect(/target \d+ m/.test(await page.textContent('#target-hint')), 'no hint where the far target is');
     await shot('09-far-target');
     await page.click('#plan-load-preset');
   });
