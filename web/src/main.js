@@ -22,6 +22,7 @@ const api = new Api();
 const statusBar = $('#status');
 const say = (text, kind = 'info') => {
   statusBar.textContent = text;
+  statusBar.title = text;
   statusBar.dataset.kind = kind;
 };
 window.addEventListener('unhandledrejection', (e) => say(describeError(e.reason), 'error'));

@@ -301,14 +301,17 @@ export class Viewer {
     const angle = Math.atan2(-y, x);
     const dist = Math.hypot(this.target.position.x, this.target.position.y);  // from the robot's base (the world origin)
     hint.hidden = false;
-    hint.style.left = `${((x + 1) / 2) * w}px`;
-    hint.style.top = `${((1 - y) / 2) * h}px`;
     hint.innerHTML = '';
     const arrow = document.createElement('span');
     arrow.className = 'arrow';
     arrow.textContent = '➜';
     arrow.style.transform = `rotate(${angle}rad)`;
     hint.append(arrow, document.createTextNode(` target ${dist < 10 ? dist.toFixed(1) : dist.toFixed(0)} m`));
+    // kept whole inside the view
+    const hw = hint.offsetWidth / 2 + 4;
+    const hh = hint.offsetHeight / 2 + 4;
+    hint.style.left = `${Math.min(w - hw, Math.max(hw, ((x + 1) / 2) * w))}px`;
+    hint.style.top = `${Math.min(h - hh, Math.max(hh, ((1 - y) / 2) * h))}px`;
   }
 
   updateTriad() {
