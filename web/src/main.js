@@ -195,6 +195,16 @@ async function start() {
       stored.refresh();
     },
     onHideRobot: (hidden) => hideRobot(hidden),
+    // The slab view cuts the robot at the slab's near face: what lies between the camera
+    // and the slab (the torso in front of the Fig. 2 slab) is not drawn.
+    onSlab: (planes) => {
+      if (!planes) robot.setClipping(null);
+      else {
+        const forward = viewer.camera.getWorldDirection(new THREE.Vector3());
+        robot.setClipping([planes.find((p) => p.normal.dot(forward) > 0) ?? planes[0]]);
+      }
+      viewer.requestRender();
+    },
   });
   app.srm = srm;
 

@@ -93,6 +93,7 @@ export class RobotView {
       if (l[kind]) l.frame.remove(l[kind]);
       l[kind] = g;
       l.frame.add(g);
+      if (this.clipping) g.userData.material.clippingPlanes = this.clipping;
     }
     if (kind === 'visual') this.hasShells = true;
     this.applyDisplay();
@@ -135,6 +136,18 @@ export class RobotView {
       if (l.collision) l.collision.visible = shown !== 'visual';
     }
     this.applyColors();
+  }
+
+  // Clipping planes on every link material (null: none): the slab view cuts the robot.
+  setClipping(planes) {
+    for (const l of this.links.values())
+      for (const g of [l.visual, l.collision]) {
+        const m = g?.userData.material;
+        if (!m) continue;
+        m.clippingPlanes = planes ?? [];
+        m.needsUpdate = true;
+      }
+    this.clipping = planes;
   }
 
   // Per-link visibility (the scene tree).

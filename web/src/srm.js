@@ -13,12 +13,13 @@ import { axisExtent, countInSlab, slabBounds } from './slab.js';
 const SERVER_QUANTITIES = { manipulability: 'manipulability (server)', joint_margin: 'joint-limit margin (server)' };
 
 export class SrmPanel {
-  constructor(root, { api, viewer, links, joints, getPose, getConfiguration, onMap, onHideRobot }) {
+  constructor(root, { api, viewer, links, joints, getPose, getConfiguration, onMap, onHideRobot, onSlab }) {
     this.api = api;
     this.viewer = viewer;
     this.getPose = getPose;  // link name -> {p, q} of the current configuration
     this.getConfiguration = getConfiguration;  // {joint: rad} of the sliders
     this.onMap = onMap;
+    this.onSlab = onSlab;  // (planes | null): the slab's two world planes while it is shown
     this.map = null;
     this.positions = null;
     this.points = null;
@@ -73,7 +74,7 @@ export class SrmPanel {
     this.slabError = el('div', { class: 'field-error', id: 'slab-error', role: 'alert' });
     const fig2 = el('button', { type: 'button', id: 'slab-fig2', text: 'Fig. 2 slab', title: 'y in [-0.22, -0.21], viewed along y',
       onclick: () => this.setSlab('y', -0.215, 0.01, true) });
-    const along = el('button', { type: 'button', text: 'view along axis', onclick: () => this.viewer.setPreset(`along-${this.slabAxis.value}`) });
+    const along = el('button', { type: 'button', text: 'view along axis', onclick: () => this.viewAlong(this.slabAxis.value) });
 
     this.downloads = el('div', { class: 'downloads', id: 'srm-downloads' });
 
@@ -321,7 +322,14 @@ export class SrmPanel {
     this.slabThick.value = String(thickness);
     this.slabOn.checked = on;
     this.applySlab();
-    if (on) this.viewer.setPreset(`along-${axis}`);
+    if (on) this.viewAlong(axis);
+  }
+
+  // The cross-section as the paper draws it: orthographic, along the slab's axis, metric axes.
+  viewAlong(axis) {
+    this.viewer.setOrthographic(true);
+    this.viewer.setPreset(`along-${axis}`);
+    this.applySlab();
   }
 
   // Clipping planes on the points material: the GPU hides what lies outside the slab,
@@ -354,6 +362,8 @@ export class SrmPanel {
       hi.applyMatrix4(group.matrixWorld);
       mat.clippingPlanes = [lo, hi];
       mat.depthTest = false;  // the slab shows through the robot, as in a cross-section plot
+      this.onSlab?.([lo, hi]);
+      this.slabShown = true;
       const count = countInSlab(this.positions, b.axisIndex, b.min, b.max);
       this.slabInfo.textContent = `${formatCount(count)} points with ${this.slabAxis.value} in [${b.min.toFixed(3)}, ${b.max.toFixed(3)}] m`;
       this.slabInfo.dataset.count = String(count);
@@ -361,6 +371,11 @@ export class SrmPanel {
       mat.clippingPlanes = [];
       mat.depthTest = true;
       this.slabInfo.textContent = '';
+      if (this.slabShown) {
+        this.onSlab?.(null);
+        this.viewer.setOrthographic(false);
+      }
+      this.slabShown = false;
     }
     mat.needsUpdate = true;
     this.viewer.requestRender();

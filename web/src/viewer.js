@@ -35,8 +35,10 @@ export class Viewer {
     container.append(this.renderer.domElement);
 
     this.scene = new THREE.Scene();
-    this.camera = new THREE.PerspectiveCamera(40, 1, 0.01, 200);
-    this.camera.up.set(0, 0, 1);
+    this.perspective = new THREE.PerspectiveCamera(40, 1, 0.01, 200);
+    this.perspective.up.set(0, 0, 1);
+    this.camera = this.perspective;  // or this.ortho (setOrthographic)
+    this.ortho = null;
     this.controls = new OrbitControls(this.camera, this.renderer.domElement);
     this.controls.addEventListener('change', () => this.requestRender());
     this.controls.addEventListener('start', () => this.onCameraStart?.());
@@ -84,6 +86,11 @@ export class Viewer {
     this.targetHint.id = 'target-hint';
     this.targetHint.hidden = true;
     container.append(this.targetHint);
+    this.metric = document.createElement('div');
+    this.metric.className = 'metric-axes';
+    this.metric.id = 'metric-axes';
+    this.metric.hidden = true;
+    container.append(this.metric);
 
     this.resizeObserver = new ResizeObserver(() => this.resize());
     this.resizeObserver.observe(container);
@@ -94,9 +101,88 @@ export class Viewer {
     const w = Math.max(1, this.container.clientWidth);
     const h = Math.max(1, this.container.clientHeight);
     this.renderer.setSize(w, h, false);
-    this.camera.aspect = w / h;
-    this.camera.updateProjectionMatrix();
+    this.perspective.aspect = w / h;
+    this.perspective.updateProjectionMatrix();
+    if (this.ortho) this.sizeOrtho();
     this.requestRender();
+  }
+
+  // Orthographic projection (the paper's Fig. 2 cross-section: true lengths, metric axes)
+  // or perspective. The camera keeps its pose; OrbitControls zooms the ortho view.
+  setOrthographic(on) {
+    if (on === Boolean(this.camera.isOrthographicCamera)) return;
+    const from = this.camera;
+    let to = this.perspective;
+    if (on) {
+      if (!this.ortho) this.ortho = new THREE.OrthographicCamera(-1, 1, 1, -1, 0.005, 200);
+      to = this.ortho;
+      to.zoom = 1;
+    }
+    to.up.set(0, 0, 1);
+    to.position.copy(from.position);
+    to.quaternion.copy(from.quaternion);
+    this.camera = to;
+    this.controls.object = to;
+    if (on) this.sizeOrtho();
+    this.fitClipPlanes();
+    this.controls.update();
+    this.metric.hidden = !on;
+    this.requestRender();
+  }
+
+  // The ortho frustum shows what the perspective view framed (the fitted radius).
+  sizeOrtho() {
+    const w = Math.max(1, this.container.clientWidth);
+    const h = Math.max(1, this.container.clientHeight);
+    const half = 1.1 * (this.radius ?? 1.2);
+    const aspect = w / h;
+    Object.assign(this.ortho, { left: -half * aspect, right: half * aspect, top: half, bottom: -half });
+    this.ortho.updateProjectionMatrix();
+  }
+
+  // Tick labels in metres along the bottom and left edges of an orthographic view: the
+  // world axis that runs along each screen direction, at round steps.
+  updateMetric() {
+    const m = this.metric;
+    if (!m || m.hidden || !this.camera.isOrthographicCamera) return;
+    const cam = this.camera;
+    const w = this.container.clientWidth;
+    const h = this.container.clientHeight;
+    const right = new THREE.Vector3(1, 0, 0).applyQuaternion(cam.quaternion);
+    const up = new THREE.Vector3(0, 1, 0).applyQuaternion(cam.quaternion);
+    const names = ['x', 'y', 'z'];
+    const major = (v) => { const a = [Math.abs(v.x), Math.abs(v.y), Math.abs(v.z)]; const i = a.indexOf(Math.max(...a)); return { i, sign: Math.sign(v.getComponent(i)) }; };
+    const hx = major(right);
+    const vy = major(up);
+    const at = (sx, sy) => new THREE.Vector3(sx, sy, 0).unproject(cam);
+    const labels = [];
+    const axis = (dirInfo, along) => {
+      const a = at(-1, -1).getComponent(dirInfo.i);
+      const b = (along === 'h' ? at(1, -1) : at(-1, 1)).getComponent(dirInfo.i);
+      const lo = Math.min(a, b);
+      const hi = Math.max(a, b);
+      const step = niceStep((hi - lo) / 6);
+      for (let v = Math.ceil(lo / step) * step; v <= hi + 1e-9; v += step) {
+        const f = (v - a) / (b - a);
+        const text = `${+v.toFixed(3)}`;
+        labels.push(along === 'h'
+          ? { x: f * w, y: h - 4, text, cls: 'h' }
+          : { x: 4, y: h - f * h, text, cls: 'v' });
+      }
+      labels.push(along === 'h'
+        ? { x: w / 2, y: h - 18, text: `${names[dirInfo.i]} [m] ${dirInfo.sign > 0 ? '→' : '←'}`, cls: 'h name' }
+        : { x: 4, y: 14, text: `${names[dirInfo.i]} [m] ${dirInfo.sign > 0 ? '↑' : '↓'}`, cls: 'v name' });
+    };
+    axis(hx, 'h');
+    axis(vy, 'v');
+    m.replaceChildren(...labels.map((l) => {
+      const e = document.createElement('span');
+      e.className = `tick ${l.cls}`;
+      e.textContent = l.text;
+      e.style.left = `${l.x}px`;
+      e.style.top = `${l.y}px`;
+      return e;
+    }));
   }
 
   requestRender() {
@@ -112,6 +198,7 @@ export class Viewer {
     this.renderer.render(this.scene, this.camera);
     this.updateTriad();
     this.updateTargetHint();
+    this.updateMetric();
     const r = this.renderer.info.render;
     this.lastInfo = { points: r.points, triangles: r.triangles, lines: r.lines, calls: r.calls, frames: this.lastInfo.frames + 1 };
     if (again) this.requestRender();
@@ -194,6 +281,7 @@ export class Viewer {
   setPreset(name) {
     const d = PRESETS[name];
     if (!d) throw new Error(`no camera preset '${name}'`);
+    if (!name.startsWith('along-')) this.setOrthographic(false);  // the ordinary views are perspective
     this.lastPreset = name;
     const dir = new THREE.Vector3(...d).normalize();
     const dist = (this.radius ?? 1.2) * 2.6;
@@ -335,6 +423,14 @@ export class Viewer {
     return new Promise((resolve, reject) =>
       this.renderer.domElement.toBlob((b) => (b ? resolve(b) : reject(new Error('the canvas gave no image'))), 'image/png'));
   }
+}
+
+// 1, 2 or 5 times a power of ten, at least x.
+export function niceStep(x) {
+  if (!(x > 0) || !Number.isFinite(x)) return 1;
+  const p = 10 ** Math.floor(Math.log10(x));
+  for (const k of [1, 2, 5, 10]) if (k * p >= x) return k * p;
+  return 10 * p;
 }
 
 export function disposeTree(object) {

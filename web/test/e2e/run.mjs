@@ -241,6 +241,13 @@ async function main() {
     await page.selectOption('#srm-subsample', '1');
     await page.click('#slab-fig2');
     await page.waitForFunction(() => Number(document.getElementById('slab-info').dataset.count) >= 0, null, { timeout: 5000 });
+    // Fig. 2 as the paper draws it: orthographic along y, metres on the edges, the robot cut at the slab
+    expect(await page.evaluate(() => window.throwmap.viewer.camera.isOrthographicCamera === true), 'the slab view is not orthographic');
+    await page.waitForFunction(() => document.querySelectorAll('#metric-axes .tick').length > 4, null, { timeout: 5000 });
+    const axesText = await page.textContent('#metric-axes');
+    expect(/x \[m\]/.test(axesText) && /z \[m\]/.test(axesText), `the Fig. 2 axes are not x and z: ${axesText}`);
+    expect(await page.evaluate(() => [...window.throwmap.robot.links.values()].every((l) => !l.visual || l.visual.userData.material.clippingPlanes.length === 1)),
+      'the robot is not cut at the slab');
     await shot('04-srm-slab');
     // a negative thickness is an error next to the field, not a quiet 0 points
     await page.fill('#slab-thickness', '-0.01');
@@ -250,6 +257,9 @@ async function main() {
     await page.fill('#slab-thickness', '0.01');
     await page.dispatchEvent('#slab-thickness', 'change');
     await page.uncheck('#slab-on');
+    expect(await page.evaluate(() => window.throwmap.viewer.camera.isPerspectiveCamera === true
+      && [...window.throwmap.robot.links.values()].every((l) => !l.visual || l.visual.userData.material.clippingPlanes.length === 0)),
+    'leaving the slab view did not restore the perspective view and the whole robot');
     await page.click('#cam-oblique');
   });
 

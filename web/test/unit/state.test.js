@@ -88,3 +88,12 @@ test('a failed simulation is described in words', async () => {
   assert.match(failureText({ status: 'time_cap' }), /did not land/);
   assert.equal(failureText(null, { state: 'failed', error: 'boom' }), 'boom');
 });
+
+test('axis steps are 1, 2 or 5 times a power of ten', async () => {
+  const { niceStep } = await import('../../src/viewer.js');
+  assert.equal(niceStep(0.13), 0.2);
+  assert.equal(niceStep(0.05), 0.05);
+  assert.equal(niceStep(3), 5);
+  assert.equal(niceStep(7), 10);
+  assert.equal(niceStep(0), 1);
+});
