@@ -38,7 +38,8 @@ api.onUnauthorized = () => { if (!$('.token-box')) tokenBox(); };
 // Theme: 'auto' follows prefers-color-scheme; the choice is kept in localStorage.
 const THEME_KEY = 'throwmap.theme';
 const darkQuery = window.matchMedia?.('(prefers-color-scheme: dark)');
-let themeChoice = localStorage.getItem(THEME_KEY) || 'auto';
+const readStorage = (k) => { try { return localStorage.getItem(k); } catch { return null; } };  // storage may be off
+let themeChoice = readStorage(THEME_KEY) || 'auto';
 let onTheme = () => {};
 function applyTheme() {
   const dark = themeChoice === 'dark' || (themeChoice === 'auto' && darkQuery?.matches);
@@ -48,7 +49,7 @@ function applyTheme() {
 }
 function cycleTheme() {
   themeChoice = { auto: 'light', light: 'dark', dark: 'auto' }[themeChoice] ?? 'auto';
-  localStorage.setItem(THEME_KEY, themeChoice);
+  try { localStorage.setItem(THEME_KEY, themeChoice); } catch { /* kept for this page only */ }
   applyTheme();
 }
 $('#theme-toggle').addEventListener('click', cycleTheme);
