@@ -319,6 +319,7 @@ class Session : public std::enable_shared_from_this<Session> {
     copy_field(http::field::origin, req.origin);
     copy_field("Sec-Fetch-Site", req.sec_fetch_site);
     copy_field("Sec-Fetch-Mode", req.sec_fetch_mode);
+    copy_field(http::field::accept_encoding, req.accept_encoding);
     const bool keep_alive = breq.keep_alive();
     const unsigned version = breq.version();
     const bool head = req.method == Method::kHead;

@@ -80,6 +80,9 @@ export class RobotView {
     }
     this.display = 'visual';
     this.colliding = new Set();
+    this.hasShells = false;  // until the shells arrive, 'visual' shows the proxies
+    this.lod = false;
+    this.hidden = new Set();  // links the scene tree has switched off
   }
 
   // kind: 'visual' | 'collision'
@@ -90,7 +93,9 @@ export class RobotView {
       if (l[kind]) l.frame.remove(l[kind]);
       l[kind] = g;
       l.frame.add(g);
+      if (this.clipping) g.userData.material.clippingPlanes = this.clipping;
     }
+    if (kind === 'visual') this.hasShells = true;
     this.applyDisplay();
   }
 
@@ -101,20 +106,55 @@ export class RobotView {
     this.applyDisplay();
   }
 
+  // What is drawn now: 'visual' before the shells arrive draws the proxies (a tunnel
+  // brings the 10 MB of shells seconds after the 0.3 MB of proxies).
+  get shown() {
+    return this.display === 'visual' && (!this.hasShells || this.lod) ? 'collision' : this.display;
+  }
+
+  // Level of detail: while the camera moves, 'visual' draws the proxies (a software
+  // renderer orbits them about twice as fast as the 271k-triangle shells).
+  setLod(on) {
+    if (this.lod === on) return;
+    this.lod = on;
+    this.applyDisplay();
+  }
+
   applyDisplay() {
     const both = this.display === 'both';
-    for (const l of this.links.values()) {
+    const shown = this.shown;
+    for (const [name, l] of this.links) {
+      l.frame.visible = !this.hidden.has(name);
       if (l.visual) {
-        l.visual.visible = this.display !== 'collision';
+        l.visual.visible = shown !== 'collision';
         const m = l.visual.userData.material;
         m.transparent = both;
         m.opacity = both ? 0.3 : 1;
         m.depthWrite = !both;
         m.needsUpdate = true;
       }
-      if (l.collision) l.collision.visible = this.display !== 'visual';
+      if (l.collision) l.collision.visible = shown !== 'visual';
     }
     this.applyColors();
+  }
+
+  // Clipping planes on every link material (null: none): the slab view cuts the robot.
+  setClipping(planes) {
+    for (const l of this.links.values())
+      for (const g of [l.visual, l.collision]) {
+        const m = g?.userData.material;
+        if (!m) continue;
+        m.clippingPlanes = planes ?? [];
+        m.needsUpdate = true;
+      }
+    this.clipping = planes;
+  }
+
+  // Per-link visibility (the scene tree).
+  setLinkVisible(name, visible) {
+    if (visible) this.hidden.delete(name);
+    else this.hidden.add(name);
+    this.applyDisplay();
   }
 
   // poses: Map(name -> {p, q: [w, x, y, z]}); links not in it keep their pose.

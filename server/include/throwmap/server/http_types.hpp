@@ -33,6 +33,7 @@ struct Request {
   std::string origin;
   std::string sec_fetch_site;
   std::string sec_fetch_mode;
+  std::string accept_encoding;  // gzip for the large binary answers (compress.hpp)
 
   // Filled by the router: decoded path, query parameters and {name} captures.
   std::string path;
