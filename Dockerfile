@@ -1,36 +1,65 @@
-# throwmap in a container: the build stage installs with the project's own install
-# script (the same one .ci/run and the README use), builds and runs the test suite; the
-# runtime stage carries the binaries, the assets, the web front end and the EGL/Mesa
-# runtime, and starts the server on the embedded Hubo model.
+# throwmap in a container. The build stage installs with the project's own install script
+# (the same one .ci/run and the README use) on a bare Debian 12, configures with warnings
+# as errors and builds the shipped binaries and the web front end; the runtime stage
+# carries the binaries, the assets, the built page and the EGL/Mesa runtime, and runs the
+# server as a non-root user on the /data volume. CI builds this file from an mmdebstrap
+# minbase with podman and smoke-tests the image (scripts/container-check.sh).
 #
-#   docker build -t throwmap .
-#   docker run --rm -p 8080:8080 -e THROWMAP_TOKEN=secret -v throwmap-data:/data throwmap
-#   docker run --rm --gpus all -e NVIDIA_DRIVER_CAPABILITIES=graphics,utility ... throwmap   # EGL on the GPU
+#   podman build --format docker -t throwmap .        # or: docker build -t throwmap .
+#   docker run --rm -p 8080:8080 -e THROWMAP_TOKEN_FILE=/run/secrets/token \
+#     -v "$PWD/token:/run/secrets/token:ro" -v throwmap-data:/data throwmap
+#   ... --gpus all -e NVIDIA_DRIVER_CAPABILITIES=graphics,utility ...    # EGL on the GPU
 #
-# The build stage's scripts/build.sh also builds the web front end (Vite) and test.sh runs
-# its browser tests (Debian's chromium, as root with --no-sandbox); `cmake --install` puts
-# the built page in /opt/throwmap/share/throwmap/web, where the server finds it.
+# Build arguments (none ends up in the runtime image):
+#   NODE_EXTRA_CA_CERTS  a CA bundle for npm behind a TLS-intercepting proxy, mounted
+#                        read-only for the build (podman/buildah):
+#                        --volume /etc/proxy-ca:/ca:ro --build-arg NODE_EXTRA_CA_CERTS=/ca/proxy.crt
+#   THROWMAP_TESTS=1     also build and run the whole test suite (scripts/test.sh) in the
+#                        build stage; CI runs it on the host instead (default 0).
+#   CCACHE_DIR           a ccache directory mounted for the build (--volume DIR:/ccache
+#                        --build-arg CCACHE_DIR=/ccache): rebuilds recompile only what changed.
 
 FROM debian:12 AS build
 WORKDIR /src
 COPY scripts/install-deps.sh scripts/install-deps.sh
 RUN scripts/install-deps.sh && rm -rf /var/lib/apt/lists/*
+ARG NODE_EXTRA_CA_CERTS
+ARG CCACHE_DIR
+ARG THROWMAP_TESTS=0
 COPY . .
-RUN rm -rf build && scripts/build.sh -DTHROWMAP_WERROR=ON -DTHROWMAP_ASSETS_DIR=/opt/throwmap/assets \
- && THROWMAP_ASSETS=/src/assets scripts/test.sh \
- && cmake --install build --prefix /opt/throwmap
+# The binaries get the install prefix's asset path compiled in; installing before the
+# tests run means the tests read the same (installed) assets the image ships.
+RUN set -eu; \
+    launcher=""; \
+    if [ -n "${CCACHE_DIR:-}" ]; then \
+      launcher="-DCMAKE_C_COMPILER_LAUNCHER=ccache -DCMAKE_CXX_COMPILER_LAUNCHER=ccache"; \
+      export CCACHE_BASEDIR=/src; \
+    fi; \
+    rm -rf build web/node_modules web/dist; \
+    cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DTHROWMAP_WERROR=ON \
+      -DTHROWMAP_ASSETS_DIR=/opt/throwmap/assets $launcher; \
+    if [ "$THROWMAP_TESTS" = 1 ]; then cmake --build build -j"$(nproc)"; \
+    else cmake --build build -j"$(nproc)" --target throwmap throwmap-server; fi; \
+    scripts/build-web.sh; \
+    cmake --install build --prefix /opt/throwmap; \
+    if [ "$THROWMAP_TESTS" = 1 ]; then scripts/test.sh; fi; \
+    if [ -n "${CCACHE_DIR:-}" ]; then ccache --show-stats || true; fi
 
 FROM debian:12-slim AS runtime
 COPY scripts/install-deps.sh /tmp/install-deps.sh
 RUN /tmp/install-deps.sh --runtime && rm -rf /var/lib/apt/lists/* /tmp/install-deps.sh \
  && useradd --system --create-home --uid 10001 throwmap \
  && mkdir -p /data && chown throwmap /data
+COPY scripts/container-entrypoint.sh /usr/local/bin/throwmap-entrypoint
 COPY --from=build /opt/throwmap /opt/throwmap
 ENV THROWMAP_ASSETS=/opt/throwmap/assets PATH=/opt/throwmap/bin:$PATH
 USER throwmap
 VOLUME /data
 EXPOSE 8080
-HEALTHCHECK --interval=30s --timeout=5s --start-period=20s --retries=3 \
-  CMD curl -fsS http://127.0.0.1:8080/api/health || exit 1
-# A non-loopback bind needs a token: pass it with -e THROWMAP_TOKEN=...
-CMD ["throwmap-server", "--host", "0.0.0.0", "--port", "8080", "--data-dir", "/data"]
+# /api/health needs no token. THROWMAP_PORT moves the server (and this check) off 8080.
+HEALTHCHECK --interval=30s --timeout=5s --start-period=60s --retries=3 \
+  CMD curl -fsS --max-time 4 "http://127.0.0.1:${THROWMAP_PORT:-8080}/api/health" >/dev/null || exit 1
+# Binds 0.0.0.0:8080, which needs a token: THROWMAP_TOKEN or, better, THROWMAP_TOKEN_FILE
+# (a secret mount); never on the command line. Arguments after the image go to the server.
+ENTRYPOINT ["throwmap-entrypoint"]
+CMD []

@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Installs every system package throwmap needs to build, test and run on Debian 12.
-# Used by the README, .ci/run and the Dockerfile, so all three stay identical.
+# Used by the README, .ci/run and the Dockerfile, so all three stay identical. The lists are
+# complete for a clean Debian 12 minbase: .ci/run's container step (scripts/container-check.sh)
+# builds the Dockerfile from one, so a package missing here fails CI.
 #   scripts/install-deps.sh            build + test dependencies
 #   scripts/install-deps.sh --runtime  only what the built server needs at run time
 set -euo pipefail
@@ -14,14 +16,15 @@ if [[ $(id -u) -ne 0 ]]; then SUDO="sudo"; fi
 RUNTIME_PKGS=(
   libbullet3.24 libassimp5 liburdfdom-model3.0 liburdfdom-world3.0 libtinyxml2.6.2v5
   libconsole-bridge1.0 libfcl0.7 libpng16-16
-  libegl1 libegl-mesa0 libgl1-mesa-dri libgles2 libopengl0 ca-certificates curl
+  libegl1 libegl-mesa0 libgl1-mesa-dri libgles2 libopengl0 libglpk40 ca-certificates curl
 )
 BUILD_PKGS=(
-  build-essential cmake pkg-config git
+  build-essential cmake pkg-config git ccache
   libbullet-dev libeigen3-dev libassimp-dev libboost1.81-dev nlohmann-json3-dev
   liburdfdom-dev libtinyxml-dev libfcl-dev libcli11-dev libnanoflann-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  libpng-dev libstb-dev libegl-dev libgles-dev libgl1-mesa-dri libegl-mesa0
+  libpng-dev libstb-dev libegl-dev libgles-dev libopengl-dev libgl1-mesa-dri libegl-mesa0
+  libglpk-dev
   curl python3
   wrk clang libclang-rt-14-dev
   gnuplot-nox ffmpeg
