@@ -85,7 +85,7 @@ have_sum=$(podman image inspect --format '{{index .Labels "org.throwmap.base-sha
   docker.io/library/debian:12 2>/dev/null || true)
 if [[ "$have_sum" != "$base_sum" ]]; then
   log "importing the base image (tarball $base_sum)"
-  podman import --change "LABEL org.throwmap.base-sha256=$base_sum" "$base_tar" \
+  podman import --quiet --change "LABEL org.throwmap.base-sha256=$base_sum" "$base_tar" \
     localhost/throwmap-ci/debian:12-minbase >/dev/null
   podman tag localhost/throwmap-ci/debian:12-minbase docker.io/library/debian:12 docker.io/library/debian:12-slim
 fi
@@ -112,7 +112,7 @@ if ! timeout "$build_timeout" nice -n 19 podman build "${build_args[@]}" "$src" 
   die "podman build failed (last 60 lines above)"
 fi
 t_built=$(date +%s)
-grep -E "^(STEP|--> Using cache)" "$tmp/build.log" | sed 's/^/  /' || true
+grep -E "STEP [0-9]+/|Using cache" "$tmp/build.log" | sed 's/^/  /' || true
 size_bytes=$(podman image inspect --format '{{.Size}}' "$image")
 log "built $image in $((t_built - t_build)) s, $((size_bytes / 1000000)) MB"
 
