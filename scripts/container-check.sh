@@ -12,7 +12,11 @@
 # Cached between runs in THROWMAP_CI_CACHE (default /var/cache/throwmap-ci): the base
 # tarball (rebuilt after THROWMAP_CI_BASE_MAX_AGE_DAYS, default 30), a ccache and the npm
 # cache for the build stage; podman's layer cache keeps the install-deps layers.
-#   scripts/container-check.sh
+#   scripts/container-check.sh               build, then smoke-test
+#   scripts/container-check.sh --smoke-only  smoke-test the image the last run built
+# Everything runs inside main, so bash has read the whole file before the first step
+# (a checkout that changes under a running CI step cannot change what it runs).
+main() {
 set -euo pipefail
 cd "$(dirname "$0")/.."
 src=$(pwd)
@@ -23,6 +27,12 @@ build_timeout=${THROWMAP_CI_BUILD_TIMEOUT:-3600}   # seconds for podman build
 image=localhost/throwmap:ci
 base_tar=$cache/debian12-minbase.tar
 t_start=$(date +%s)
+smoke_only=0
+case "${1:-}" in
+  "") ;;
+  --smoke-only) smoke_only=1 ;;
+  *) echo "usage: scripts/container-check.sh [--smoke-only]" >&2; exit 2 ;;
+esac
 
 log() { echo "container-check: $*"; }
 die() { echo "container-check: FAIL: $*" >&2; exit 1; }
@@ -67,57 +77,64 @@ cleanup() {
 }
 trap cleanup EXIT
 
-# --- the base image: a Debian 12 minbase made by mmdebstrap, cached -------------------
-if [[ -f "$base_tar" ]] && [[ -n $(find "$base_tar" -mtime +"$max_age_days" 2>/dev/null) ]]; then
-  log "base tarball older than $max_age_days days: rebuilding it"
-  rm -f "$base_tar"
-fi
-if [[ ! -f "$base_tar" ]]; then
-  log "mmdebstrap --variant=minbase bookworm -> $base_tar"
-  timeout 1200 nice -n 19 mmdebstrap --quiet --variant=minbase --include=ca-certificates --format=tar \
-    bookworm "$base_tar.part" || die "mmdebstrap failed"
-  mv "$base_tar.part" "$base_tar"
-fi
-base_sum=$(sha256sum "$base_tar" | cut -c1-64)
-# Import only when the tagged image is not this tarball: a fresh import is a new image id,
-# which would throw away podman's layer cache.
-have_sum=$(podman image inspect --format '{{index .Labels "org.throwmap.base-sha256"}}' \
-  docker.io/library/debian:12 2>/dev/null || true)
-if [[ "$have_sum" != "$base_sum" ]]; then
-  log "importing the base image (tarball $base_sum)"
-  podman import --quiet --change "LABEL org.throwmap.base-sha256=$base_sum" "$base_tar" \
-    localhost/throwmap-ci/debian:12-minbase >/dev/null
-  podman tag localhost/throwmap-ci/debian:12-minbase docker.io/library/debian:12 docker.io/library/debian:12-slim
-fi
+if [[ $smoke_only -eq 1 ]]; then
+  podman image exists "$image" || die "no image $image to smoke-test: run without --smoke-only"
+  size_bytes=$(podman image inspect --format '{{.Size}}' "$image")
+  t_build=$(date +%s)
+  t_built=$t_build
+else
+  # --- the base image: a Debian 12 minbase made by mmdebstrap, cached -------------------
+  if [[ -f "$base_tar" ]] && [[ -n $(find "$base_tar" -mtime +"$max_age_days" 2>/dev/null) ]]; then
+    log "base tarball older than $max_age_days days: rebuilding it"
+    rm -f "$base_tar"
+  fi
+  if [[ ! -f "$base_tar" ]]; then
+    log "mmdebstrap --variant=minbase bookworm -> $base_tar"
+    timeout 1200 nice -n 19 mmdebstrap --quiet --variant=minbase --include=ca-certificates --format=tar \
+      bookworm "$base_tar.part" || die "mmdebstrap failed"
+    mv "$base_tar.part" "$base_tar"
+  fi
+  base_sum=$(sha256sum "$base_tar" | cut -c1-64)
+  # Import only when the tagged image is not this tarball: a fresh import is a new image id,
+  # which would throw away podman's layer cache.
+  have_sum=$(podman image inspect --format '{{index .Labels "org.throwmap.base-sha256"}}' \
+    docker.io/library/debian:12 2>/dev/null || true)
+  if [[ "$have_sum" != "$base_sum" ]]; then
+    log "importing the base image (tarball $base_sum)"
+    podman import --quiet --change "LABEL org.throwmap.base-sha256=$base_sum" "$base_tar" \
+      localhost/throwmap-ci/debian:12-minbase >/dev/null
+    podman tag localhost/throwmap-ci/debian:12-minbase docker.io/library/debian:12 docker.io/library/debian:12-slim
+  fi
 
-# --- the image build ---------------------------------------------------------------------
-build_args=(--isolation chroot --format docker --layers --pull=never -t "$image"
-  --volume "$cache/ccache:/ccache" --build-arg CCACHE_DIR=/ccache
-  --volume "$cache/npm:/root/.npm")
-shopt -s nullglob
-cas=(/usr/local/share/ca-certificates/*.crt)
-shopt -u nullglob
-if [[ ${#cas[@]} -gt 0 ]]; then
-  # The host trusts a TLS-intercepting proxy: hand its CAs to npm in the build stage, mounted
-  # read-only for the build only.
-  mkdir -p "$tmp/ca"
-  cat "${cas[@]}" > "$tmp/ca/extra-ca.pem"
-  build_args+=(--volume "$tmp/ca:/ca:ro" --build-arg NODE_EXTRA_CA_CERTS=/ca/extra-ca.pem)
-  log "passing ${#cas[@]} CA certificate(s) from /usr/local/share/ca-certificates to the build"
-fi
-log "podman build ${build_args[*]} ."
-t_build=$(date +%s)
-if ! timeout "$build_timeout" nice -n 19 podman build "${build_args[@]}" "$src" > "$tmp/build.log" 2>&1; then
-  tail -n 60 "$tmp/build.log" >&2
-  die "podman build failed (last 60 lines above)"
-fi
-t_built=$(date +%s)
-grep -E "STEP [0-9]+/|Using cache" "$tmp/build.log" | sed 's/^/  /' || true
-size_bytes=$(podman image inspect --format '{{.Size}}' "$image")
-log "built $image in $((t_built - t_build)) s, $((size_bytes / 1000000)) MB"
+  # --- the image build ---------------------------------------------------------------------
+  build_args=(--isolation chroot --format docker --layers --pull=never -t "$image"
+    --volume "$cache/ccache:/ccache" --build-arg CCACHE_DIR=/ccache
+    --volume "$cache/npm:/root/.npm")
+  shopt -s nullglob
+  cas=(/usr/local/share/ca-certificates/*.crt)
+  shopt -u nullglob
+  if [[ ${#cas[@]} -gt 0 ]]; then
+    # The host trusts a TLS-intercepting proxy: hand its CAs to npm in the build stage, mounted
+    # read-only for the build only.
+    mkdir -p "$tmp/ca"
+    cat "${cas[@]}" > "$tmp/ca/extra-ca.pem"
+    build_args+=(--volume "$tmp/ca:/ca:ro" --build-arg NODE_EXTRA_CA_CERTS=/ca/extra-ca.pem)
+    log "passing ${#cas[@]} CA certificate(s) from /usr/local/share/ca-certificates to the build"
+  fi
+  log "podman build ${build_args[*]} ."
+  t_build=$(date +%s)
+  if ! timeout "$build_timeout" nice -n 19 podman build "${build_args[@]}" "$src" > "$cache/build.log" 2>&1; then
+    tail -n 60 "$cache/build.log" >&2
+    die "podman build failed (last 60 lines above, all of it in $cache/build.log)"
+  fi
+  t_built=$(date +%s)
+  grep -E "STEP [0-9]+/|Using cache" "$cache/build.log" | sed 's/^/  /' || true
+  size_bytes=$(podman image inspect --format '{{.Size}}' "$image")
+  log "built $image in $((t_built - t_build)) s, $((size_bytes / 1000000)) MB"
 
-# Drop untagged build layers nobody used for a week, so the cache does not grow for ever.
-podman image prune -f --filter "until=168h" >/dev/null 2>&1 || true
+  # Drop untagged build layers nobody used for a week, so the cache does not grow for ever.
+  podman image prune -f --filter "until=168h" >/dev/null 2>&1 || true
+fi
 
 # --- the smoke test ------------------------------------------------------------------------
 podman image inspect "$image" > "$tmp/inspect.json"
@@ -130,7 +147,7 @@ what = sys.argv[2]
 if what == "command":
     print(shlex.join((cfg.get("Entrypoint") or []) + (cfg.get("Cmd") or [])))
 elif what == "health":
-    hc = img.get("HealthCheck") or cfg.get("Healthcheck") or {}
+    hc = img.get("Healthcheck") or img.get("HealthCheck") or cfg.get("Healthcheck") or {}
     test = hc.get("Test") or []
     if test[:1] == ["CMD-SHELL"] and len(test) == 2:
         print(test[1])
@@ -199,10 +216,12 @@ expect() {   # expect CODE METHOD PATH [JSON]
 }
 json() { python3 -c 'import json, sys; d = json.load(open(sys.argv[1])); print(eval(sys.argv[2], {"d": d}))' "$tmp/body" "$1"; }
 
+t_run=$(date +%s)
 start_server "$tmp/server1.log"
 wait_healthy "$tmp/server1.log"
 t_healthy=$(date +%s)
-log "healthy on $base: $((t_healthy - t_build)) s after podman build started"
+log "healthy on $base $((t_healthy - t_run)) s after buildah run" \
+  "$([[ $smoke_only -eq 1 ]] || echo "($((t_healthy - t_build)) s after podman build started)")"
 
 # The image's HEALTHCHECK, run inside the container as the image declares it.
 brun --user throwmap --env THROWMAP_PORT="$port" "$ctr" -- /bin/sh -c "$health_cmd" \
@@ -261,5 +280,13 @@ log "restart: plan $plan and simulation $sim kept"
 stop_server
 
 t_end=$(date +%s)
-log "OK: image $((size_bytes / 1000000)) MB, podman build $((t_built - t_build)) s," \
-  "build to healthy $((t_healthy - t_build)) s, whole step $((t_end - t_start)) s"
+if [[ $smoke_only -eq 1 ]]; then
+  log "OK: image $((size_bytes / 1000000)) MB (smoke test only), whole step $((t_end - t_start)) s"
+else
+  log "OK: image $((size_bytes / 1000000)) MB, podman build $((t_built - t_build)) s," \
+    "podman build to healthy server $((t_healthy - t_build)) s, whole step $((t_end - t_start)) s"
+fi
+}
+
+main "$@"
+exit
