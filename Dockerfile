@@ -13,11 +13,14 @@
 # Build arguments (none ends up in the runtime image):
 #   NODE_EXTRA_CA_CERTS  a CA bundle for npm behind a TLS-intercepting proxy, mounted
 #                        read-only for the build (podman/buildah):
-#                        --volume /etc/proxy-ca:/ca:ro --build-arg NODE_EXTRA_CA_CERTS=/ca/proxy.crt
+#                        --volume /etc/proxy-ca:/media:ro --build-arg NODE_EXTRA_CA_CERTS=/media/proxy.crt
 #   THROWMAP_TESTS=1     also build and run the whole test suite (scripts/test.sh) in the
 #                        build stage; CI runs it on the host instead (default 0).
-#   CCACHE_DIR           a ccache directory mounted for the build (--volume DIR:/ccache
-#                        --build-arg CCACHE_DIR=/ccache): rebuilds recompile only what changed.
+#   CCACHE_DIR, npm_config_cache  a ccache and an npm cache mounted for the build
+#                        (--volume DIR:/mnt --build-arg CCACHE_DIR=/mnt/ccache
+#                        --build-arg npm_config_cache=/mnt/npm): rebuilds compile only what changed.
+# A build volume applies to every RUN of both stages and leaves its mount point behind:
+# /mnt and /media exist (empty) in every Debian image, so they add nothing to the runtime image.
 
 FROM debian:12 AS build
 WORKDIR /src
@@ -25,6 +28,7 @@ COPY scripts/install-deps.sh scripts/install-deps.sh
 RUN scripts/install-deps.sh && rm -rf /var/lib/apt/lists/*
 ARG NODE_EXTRA_CA_CERTS
 ARG CCACHE_DIR
+ARG npm_config_cache
 ARG THROWMAP_TESTS=0
 COPY . .
 # The binaries get the install prefix's asset path compiled in; installing before the
@@ -47,7 +51,8 @@ RUN set -eu; \
 
 FROM debian:12-slim AS runtime
 COPY scripts/install-deps.sh /tmp/install-deps.sh
-RUN /tmp/install-deps.sh --runtime && rm -rf /var/lib/apt/lists/* /tmp/install-deps.sh \
+RUN /tmp/install-deps.sh --runtime \
+ && rm -rf /var/lib/apt/lists/* /tmp/install-deps.sh \
  && useradd --system --create-home --uid 10001 throwmap \
  && mkdir -p /data && chown throwmap /data
 COPY scripts/container-entrypoint.sh /usr/local/bin/throwmap-entrypoint

@@ -54,7 +54,7 @@ if [[ ${#need[@]} -gt 0 ]]; then
   timeout 900 apt-get install -y -qq --no-install-recommends "${pkgs[@]}"
 fi
 
-mkdir -p "$cache/ccache" "$cache/npm"
+mkdir -p "$cache/mnt/ccache" "$cache/mnt/npm"
 # One container check at a time on this machine (they share the cache and the image tag).
 exec 9>"$cache/lock"
 timeout 3600 flock 9 || die "another container check held $cache/lock for an hour"
@@ -76,6 +76,10 @@ cleanup() {
   rm -rf "$tmp"
 }
 trap cleanup EXIT
+
+shopt -s nullglob
+cas=(/usr/local/share/ca-certificates/*.crt)   # a TLS-intercepting proxy's CAs, if the host has any
+shopt -u nullglob
 
 if [[ $smoke_only -eq 1 ]]; then
   podman image exists "$image" || die "no image $image to smoke-test: run without --smoke-only"
@@ -108,17 +112,13 @@ else
 
   # --- the image build ---------------------------------------------------------------------
   build_args=(--isolation chroot --format docker --layers --pull=never -t "$image"
-    --volume "$cache/ccache:/ccache" --build-arg CCACHE_DIR=/ccache
-    --volume "$cache/npm:/root/.npm")
-  shopt -s nullglob
-  cas=(/usr/local/share/ca-certificates/*.crt)
-  shopt -u nullglob
+    --volume "$cache/mnt:/mnt" --build-arg CCACHE_DIR=/mnt/ccache --build-arg npm_config_cache=/mnt/npm)
   if [[ ${#cas[@]} -gt 0 ]]; then
     # The host trusts a TLS-intercepting proxy: hand its CAs to npm in the build stage, mounted
     # read-only for the build only.
     mkdir -p "$tmp/ca"
     cat "${cas[@]}" > "$tmp/ca/extra-ca.pem"
-    build_args+=(--volume "$tmp/ca:/ca:ro" --build-arg NODE_EXTRA_CA_CERTS=/ca/extra-ca.pem)
+    build_args+=(--volume "$tmp/ca:/media:ro" --build-arg NODE_EXTRA_CA_CERTS=/media/extra-ca.pem)
     log "passing ${#cas[@]} CA certificate(s) from /usr/local/share/ca-certificates to the build"
   fi
   log "podman build ${build_args[*]} ."
@@ -172,6 +172,19 @@ brun "$ctr" -- sh -c 'for f in /opt/throwmap/bin/throwmap /opt/throwmap/bin/thro
     ldd "$f" | grep "not found" && exit 1; done; exit 0' \
   || die "a shared library of the shipped binaries is missing from the runtime list (install-deps.sh --runtime)"
 uid=$(brun "$ctr" -- id -u throwmap)
+
+# Nothing of the build's mounts (CA, ccache, npm cache) or of the proxy CA is in the image.
+python3 -c 'import json, sys; env = json.load(open(sys.argv[1]))[0]["Config"].get("Env") or []
+sys.exit(any(e.split("=")[0] in ("NODE_EXTRA_CA_CERTS", "CCACHE_DIR", "npm_config_cache") for e in env))' \
+  "$tmp/inspect.json" || die "the runtime image's environment names a build-time CA or cache"
+brun "$ctr" -- sh -c '[ -z "$(ls -A /mnt /media)" ] && [ ! -e /root/.npm ] && [ ! -e /ca ]' \
+  || die "the runtime image holds build mounts or caches (/mnt, /media, /root/.npm, /ca)"
+for ca in "${cas[@]}"; do
+  line=$(sed -n 2p "$ca")   # the first base64 line of the certificate
+  if [[ -n "$line" ]] && brun "$ctr" -- grep -rqF -- "$line" /etc/ssl /usr/local/share /opt/throwmap; then
+    die "the runtime image holds the host's CA $ca"
+  fi
+done
 
 mkdir -p "$tmp/data" "$tmp/secrets"
 chown "$uid" "$tmp/data"
