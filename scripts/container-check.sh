@@ -177,13 +177,15 @@ uid=$(brun "$ctr" -- id -u throwmap)
 python3 -c 'import json, sys; env = json.load(open(sys.argv[1]))[0]["Config"].get("Env") or []
 sys.exit(any(e.split("=")[0] in ("NODE_EXTRA_CA_CERTS", "CCACHE_DIR", "npm_config_cache") for e in env))' \
   "$tmp/inspect.json" || die "the runtime image's environment names a build-time CA or cache"
-brun "$ctr" -- sh -c '[ -z "$(ls -A /mnt /media)" ] && [ ! -e /root/.npm ] && [ ! -e /ca ]' \
+brun --user root "$ctr" -- sh -c '[ -z "$(ls -A /mnt)$(ls -A /media)" ] && [ ! -e /root/.npm ] && [ ! -e /ca ]' \
   || die "the runtime image holds build mounts or caches (/mnt, /media, /root/.npm, /ca)"
 for ca in "${cas[@]}"; do
   line=$(sed -n 2p "$ca")   # the first base64 line of the certificate
-  if [[ -n "$line" ]] && brun "$ctr" -- grep -rqF -- "$line" /etc/ssl /usr/local/share /opt/throwmap; then
-    die "the runtime image holds the host's CA $ca"
-  fi
+  [[ -n "$line" ]] || continue
+  rc=0
+  brun --user root "$ctr" -- grep -rqF -- "$line" /etc/ssl /usr/local/share /opt/throwmap 2>/dev/null || rc=$?
+  [[ $rc -ne 0 ]] || die "the runtime image holds the host's CA $ca"
+  [[ $rc -eq 1 ]] || die "could not search the runtime image for the host's CA $ca (grep exit $rc)"
 done
 
 mkdir -p "$tmp/data" "$tmp/secrets"
