@@ -40,14 +40,14 @@ die() { echo "container-check: FAIL: $*" >&2; exit 1; }
 [[ $(id -u) -eq 0 ]] || die "needs root (podman build and buildah run as root, as CI does)"
 
 need=()
-for tool in podman buildah mmdebstrap curl python3 flock timeout; do
+for tool in podman buildah mmdebstrap curl python3 flock setsid timeout; do
   command -v "$tool" >/dev/null 2>&1 || need+=("$tool")
 done
 if [[ ${#need[@]} -gt 0 ]]; then
   log "installing ${need[*]}"
   pkgs=()
   for tool in "${need[@]}"; do
-    case $tool in flock|timeout) pkgs+=(util-linux coreutils) ;; *) pkgs+=("$tool") ;; esac
+    case $tool in flock|setsid|timeout) pkgs+=(util-linux coreutils) ;; *) pkgs+=("$tool") ;; esac
   done
   export DEBIAN_FRONTEND=noninteractive
   timeout 600 apt-get update -qq
@@ -64,9 +64,10 @@ ctr=""
 server_pid=""
 stop_server() {
   [[ -n "$server_pid" ]] || return 0
-  kill -TERM "$server_pid" 2>/dev/null || true   # buildah passes the signal to the server
+  kill -TERM "$server_pid" 2>/dev/null || true   # timeout and buildah pass it on to the server
   for _ in $(seq 1 60); do kill -0 "$server_pid" 2>/dev/null || break; sleep 0.5; done
-  if kill -0 "$server_pid" 2>/dev/null; then kill -KILL "$server_pid" 2>/dev/null || true; fi
+  # Not gone in 30 s: kill its whole process group (setsid gave it one of its own).
+  if kill -0 "$server_pid" 2>/dev/null; then kill -KILL -- "-$server_pid" 2>/dev/null || true; fi
   wait "$server_pid" 2>/dev/null || true
   server_pid=""
 }
@@ -200,7 +201,7 @@ base="http://127.0.0.1:$port"
 start_server() {   # $1: log file. The image's own entry point and user; loopback only.
   # shellcheck disable=SC2086 # $entry is the image's command, word-split as shlex wrote it
   eval "set -- $entry"
-  timeout 3600 buildah run --isolation chroot --user throwmap \
+  setsid timeout 3600 buildah run --isolation chroot --user throwmap \
     --volume "$tmp/data:/data" --volume "$tmp/secrets:/run/secrets:ro" \
     --env THROWMAP_HOST=127.0.0.1 --env THROWMAP_PORT="$port" \
     --env THROWMAP_TOKEN_FILE=/run/secrets/throwmap-token \
