@@ -14,6 +14,8 @@
 # cache for the build stage; podman's layer cache keeps the install-deps layers.
 #   scripts/container-check.sh               build, then smoke-test
 #   scripts/container-check.sh --smoke-only  smoke-test the image the last run built
+#   THROWMAP_CI_IMAGE_TESTS=1 scripts/container-check.sh   also build and run the whole suite
+#                                            in the image's build stage
 # Everything runs inside main, so bash has read the whole file before the first step
 # (a checkout that changes under a running CI step cannot change what it runs).
 main() {
@@ -24,6 +26,10 @@ src=$(pwd)
 cache=${THROWMAP_CI_CACHE:-/var/cache/throwmap-ci}
 max_age_days=${THROWMAP_CI_BASE_MAX_AGE_DAYS:-30}
 build_timeout=${THROWMAP_CI_BUILD_TIMEOUT:-3600}   # seconds for podman build
+# 1: the build stage also builds and runs the whole suite (Dockerfile THROWMAP_TESTS=1), which
+# proves the test-only packages on the clean system too; off by default, .ci/run runs the suite
+# on the host already.
+image_tests=${THROWMAP_CI_IMAGE_TESTS:-0}
 image=localhost/throwmap:ci
 base_tar=$cache/debian12-minbase.tar
 t_start=$(date +%s)
@@ -114,6 +120,7 @@ else
   # --- the image build ---------------------------------------------------------------------
   build_args=(--isolation chroot --format docker --layers --pull=never -t "$image"
     --volume "$cache/mnt:/mnt" --build-arg CCACHE_DIR=/mnt/ccache --build-arg npm_config_cache=/mnt/npm)
+  [[ "$image_tests" != 1 ]] || build_args+=(--build-arg THROWMAP_TESTS=1)
   if [[ ${#cas[@]} -gt 0 ]]; then
     # The host trusts a TLS-intercepting proxy: hand its CAs to npm in the build stage, mounted
     # read-only for the build only.
@@ -133,8 +140,10 @@ else
   size_bytes=$(podman image inspect --format '{{.Size}}' "$image")
   log "built $image in $((t_built - t_build)) s, $((size_bytes / 1000000)) MB"
 
-  # Drop untagged build layers nobody used for a week, so the cache does not grow for ever.
-  podman image prune -f --filter "until=168h" >/dev/null 2>&1 || true
+    # Each run leaves an untagged build-stage image (sources + build tree, several hundred MB of
+  # its own) and the previous runtime image: drop those older than an hour. Images that later
+  # ones build on (the install-deps layers) are parents, not dangling, so the cache stays.
+  podman image prune -f --filter "until=${THROWMAP_CI_PRUNE_AFTER:-1h}" >/dev/null 2>&1 || true
 fi
 
 # --- the smoke test ------------------------------------------------------------------------
