@@ -122,6 +122,9 @@ struct Chosen {
   static constexpr double kNeckVelocity = 3.14;   // rad/s: small neck servo, half a turn per second
   static constexpr double kNeckAcceleration = 6.0;  // rad/s^2: the arms' acc/vel ratio (about 1.9 / s)
   static constexpr double kNeckTorque = 10.0;     // N m: the head's gravity torque is about 0.8 kg 9.81 0.05 m = 0.4 N m
+  // Physical actuator model (issue 12), estimates explained in README.md:
+  static constexpr double kShutdownWindow = 0.02;    // s: two command periods above the threshold
+  static constexpr double kContinuousFraction = 0.3; // continuous / peak torque of the motor class
 };
 
 inline std::string lower_axis_name(int axis) { return axis == 0 ? "x" : (axis == 1 ? "y" : "z"); }
