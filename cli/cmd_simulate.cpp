@@ -21,7 +21,7 @@ struct SimulateArgs {
   std::string plan;
   bool ideal = false;
   std::string dt = "0.001";
-  std::string interpolation = "linear";
+  std::string interpolation;  // default: linear, --ideal: cubic
   std::string bandwidth = "20";
   std::string damping = "1";
   std::vector<std::string> kp, kd;
@@ -33,6 +33,11 @@ struct SimulateArgs {
   std::string seed = "1";
   std::string jitter_ms = "2";
   std::string noise_rad = "0.002";
+  std::string gain_jitter = "0.1";
+  std::string mass_jitter = "0.05";
+  bool explicit_loop = false;
+  bool no_armature = false;
+  bool no_shutdown = false;
   bool series = false;
   std::string out;
   std::string csv;
@@ -97,7 +102,12 @@ void run(const SimulateArgs& a, const GlobalOptions& global) {
   const CommandTrajectory tr = read_commands(model, read_file(a.plan));
   SimulationOptions o;
   o.dt = number("--dt", a.dt);
-  o.interpolation = interpolation_from_string(a.interpolation);
+  // Ideal actuators track a C1 reference through the ticks (computed torque needs a
+  // bounded acceleration) unless told otherwise.
+  o.interpolation = interpolation_from_string(a.interpolation.empty() ? (a.ideal ? "cubic" : "linear") : a.interpolation);
+  o.implicit_velocity_loop = !a.explicit_loop;
+  o.armature = !a.no_armature;
+  o.shutdown = !a.no_shutdown;
   o.bandwidth_hz = number("--bandwidth", a.bandwidth);
   o.damping_ratio = number("--damping", a.damping);
   o.ideal = a.ideal;
@@ -125,6 +135,9 @@ void run(const SimulateArgs& a, const GlobalOptions& global) {
                   {"damping_ratio", o.damping_ratio},
                   {"feedforward", to_string(o.feedforward)},
                   {"ideal", o.ideal},
+                  {"armature", o.armature},
+                  {"shutdown", o.shutdown},
+                  {"implicit_velocity_loop", o.implicit_velocity_loop},
                   {"drag_coefficient", o.drag_coefficient},
                   {"ball_radius", o.ball_radius},
                   {"ball_mass", o.ball_mass}};
@@ -135,11 +148,15 @@ void run(const SimulateArgs& a, const GlobalOptions& global) {
     mc.seed = static_cast<std::uint64_t>(integer("--seed", a.seed));
     mc.release_jitter_s = number("--release-jitter-ms", a.jitter_ms) * 1e-3;
     mc.tracking_noise_rad = number("--tracking-noise-rad", a.noise_rad);
+    mc.gain_jitter = number("--gain-jitter", a.gain_jitter);
+    mc.mass_jitter = number("--mass-jitter", a.mass_jitter);
     mc.threads = global.threads;
     j["monte_carlo"] = nlohmann::ordered_json::parse(to_json(simulate_monte_carlo(model, limits, tr, o, mc)));
     j["monte_carlo"]["seed"] = mc.seed;
     j["monte_carlo"]["release_jitter_s"] = mc.release_jitter_s;
     j["monte_carlo"]["tracking_noise_rad"] = mc.tracking_noise_rad;
+    j["monte_carlo"]["gain_jitter"] = mc.gain_jitter;
+    j["monte_carlo"]["mass_jitter"] = mc.mass_jitter;
   }
   write_output(a.out, j.dump(2));
   if (!a.csv.empty()) {
@@ -150,7 +167,8 @@ void run(const SimulateArgs& a, const GlobalOptions& global) {
   std::cerr << "simulate: " << to_string(r.status) << (r.message.empty() ? "" : " (" + r.message + ")");
   if (r.landed) std::cerr << ", landed at (" << r.landing_p_W.x() << ", " << r.landing_p_W.y() << ")";
   if (r.landed && tr.target_W.allFinite()) std::cerr << ", " << r.landing_error << " m from the target";
-  std::cerr << ", " << r.torque_events.size() << " torque events, " << r.real_time_factor << "x real time\n";
+  std::cerr << ", " << r.torque_events.size() << " torque events, " << r.shutdowns.size() << " shutdowns, "
+            << r.real_time_factor << "x real time\n";
 }
 
 }  // namespace
@@ -161,7 +179,8 @@ void register_simulate_command(CLI::App& app, GlobalOptions& global) {
   cmd->add_option("--plan", args->plan, "A `throwmap plan` output or a command trajectory JSON (docs/simulation.md), '-' for stdin")->required();
   cmd->add_flag("--ideal", args->ideal, "Unlimited torque and velocity (and inverse-dynamics feedforward by default)");
   cmd->add_option("--dt", args->dt, "Internal step [s] (default 0.001; T_r must be a multiple)");
-  cmd->add_option("--interpolation", args->interpolation, "Command interpolation: linear | zoh (default linear)");
+  cmd->add_option("--interpolation", args->interpolation,
+                  "Command interpolation: linear | cubic | zoh (default linear; --ideal: cubic)");
   cmd->add_option("--bandwidth", args->bandwidth, "Servo natural frequency for the default gains [Hz] (default 20)");
   cmd->add_option("--damping", args->damping, "Servo damping ratio for the default gains (default 1)");
   cmd->add_option("--kp", args->kp, "Position gain [N m/rad]: VALUE for all joints or NAME=VALUE (repeatable)");
@@ -174,6 +193,14 @@ void register_simulate_command(CLI::App& app, GlobalOptions& global) {
   cmd->add_option("--seed", args->seed, "Monte Carlo seed (default 1)");
   cmd->add_option("--release-jitter-ms", args->jitter_ms, "Monte Carlo release-time std dev [ms] (default 2)");
   cmd->add_option("--tracking-noise-rad", args->noise_rad, "Monte Carlo command noise std dev per tick [rad] (default 0.002)");
+  cmd->add_option("--gain-jitter", args->gain_jitter,
+                  "Monte Carlo servo gains: kp, kd per joint x exp(S N(0,1)), the log-normal sigma S (default 0.1)");
+  cmd->add_option("--mass-jitter", args->mass_jitter,
+                  "Monte Carlo link masses and inertias per link x exp(S N(0,1)), the log-normal sigma S (default 0.05)");
+  cmd->add_flag("--explicit-velocity-loop", args->explicit_loop,
+                "Servo torque from the state at the step start (diagnostic; unstable near singular poses)");
+  cmd->add_flag("--no-armature", args->no_armature, "Leave the rotors' reflected inertia out");
+  cmd->add_flag("--no-shutdown", args->no_shutdown, "Report over-torque as events only, never switch a joint off");
   cmd->add_flag("--series", args->series, "Include the joint time series in the JSON too");
   cmd->add_option("--out", args->out, "Result JSON (default stdout)");
   cmd->add_option("--csv", args->csv, "Time series CSV");

@@ -1,30 +1,45 @@
-// The throw simulation loop: command interpolation, the PD servo with the actuator
-// limits, the release, the ball's flight to the ground, and the records (joint series,
-// limit events, centre of mass, base reaction, energy). Bullet lives behind
-// throw_simulation_bullet.hpp; the kinematic quantities reported here are recomputed in
-// double from Bullet's joint state with the Model's own kinematics.
+// The throw simulation loop: it puts together the steps of one run, each in its own file:
+// the commands and their reference (throw_simulation_commands), the servo and its gains
+// (throw_simulation_servo), the actuator dynamics Bullet lacks (armature, the drive's
+// velocity loop: throw_simulation_actuator), the over-torque rule (overtorque_monitor),
+// the release and the flight (throw_simulation_flight), the records
+// (throw_simulation_records); Monte Carlo in throw_simulation_monte_carlo. Bullet lives
+// behind throw_simulation_bullet.hpp; the kinematic quantities reported here are
+// recomputed in double from Bullet's joint state with the Model's own kinematics.
 #include "throwmap/throw_simulation.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
-#include <thread>
+#include <limits>
 
+#include "throw_simulation_actuator.hpp"
 #include "throw_simulation_bullet.hpp"
+#include "throw_simulation_commands.hpp"
+#include "throw_simulation_flight.hpp"
+#include "throw_simulation_records.hpp"
+#include "throw_simulation_servo.hpp"
 #include "throwmap/error.hpp"
 #include "throwmap/inverse_dynamics.hpp"
 #include "throwmap/kinematics.hpp"
-#include "throwmap/random.hpp"
+#include "throwmap/overtorque_monitor.hpp"
 
 namespace throwmap {
 
-const char* to_string(Interpolation v) { return v == Interpolation::kLinear ? "linear" : "zoh"; }
+const char* to_string(Interpolation v) {
+  switch (v) {
+    case Interpolation::kZeroOrderHold: return "zoh";
+    case Interpolation::kLinear: return "linear";
+    case Interpolation::kCubic: return "cubic";
+  }
+  return "?";
+}
 
 Interpolation interpolation_from_string(const std::string& s) {
   if (s == "linear") return Interpolation::kLinear;
   if (s == "zoh") return Interpolation::kZeroOrderHold;
-  throw InputError("interpolation", "'" + s + "' is not one of zoh, linear");
+  if (s == "cubic") return Interpolation::kCubic;
+  throw InputError("interpolation", "'" + s + "' is not one of zoh, linear, cubic");
 }
 
 const char* to_string(Feedforward v) {
@@ -56,384 +71,15 @@ const char* to_string(SimulationStatus status) {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+using sim::Commands;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // A release closer than this to a step boundary happens at the boundary (Bullet treats
 // steps below float epsilon as no step).
 constexpr double kMinSplit = 1e-6;
-// No actuator of a humanoid turns this fast: a joint beyond it means the explicit servo
-// went unstable (gains too high for dt); the run stops before Bullet overflows.
+// No actuator of a humanoid turns this fast: a joint beyond it means the servo went
+// unstable (explicit loop, gains too high for dt); the run stops before Bullet overflows.
 constexpr double kDivergedSpeed = 500.0;  // [rad/s]
-
-std::size_t uz(int i) { return static_cast<std::size_t>(i); }
-
-// The trajectory resolved against the model: full-model commands per tick.
-struct Commands {
-  double T_r = 0.0;
-  std::vector<VecX> Q;
-  std::vector<int> columns;  // q index of every commanded joint
-  int grasp_link = -1;
-  int release_index = -1;
-};
-
-Commands resolve(const Model& model, const CommandTrajectory& tr, const SimulationOptions& o) {
-  Commands c;
-  if (!(tr.T_r > 0.0) || !std::isfinite(tr.T_r)) throw InputError("T_r", "must be a positive number of seconds");
-  if (!(o.dt > 0.0) || !std::isfinite(o.dt)) throw InputError("dt", "must be a positive number of seconds");
-  const double ratio = tr.T_r / o.dt;
-  if (std::abs(ratio - std::round(ratio)) > 1e-6 * ratio || std::round(ratio) < 1)
-    throw InputError("dt", "T_r (" + std::to_string(tr.T_r) + " s) must be a whole multiple of dt");
-  if (tr.q.empty()) throw InputError("q", "no commands");
-  c.T_r = tr.T_r;
-  const int nq = model.nq();
-  if (tr.joint_names.empty()) {
-    for (int i = 0; i < nq; ++i) c.columns.push_back(i);
-  } else {
-    for (const std::string& name : tr.joint_names) {
-      const auto qi = model.find_q(name);
-      if (!qi) throw InputError("joints", "'" + name + "' is not a movable joint of the model");
-      if (std::find(c.columns.begin(), c.columns.end(), *qi) != c.columns.end())
-        throw InputError("joints", "'" + name + "' is listed twice");
-      c.columns.push_back(*qi);
-    }
-  }
-  VecX rest = VecX::Zero(nq);
-  if (tr.q_rest.size() != 0) {
-    if (tr.q_rest.size() != nq) throw InputError("q_rest", "must have " + std::to_string(nq) + " entries (the model's q)");
-    rest = tr.q_rest;
-  }
-  c.Q.reserve(tr.q.size());
-  for (std::size_t k = 0; k < tr.q.size(); ++k) {
-    if (tr.q[k].size() != static_cast<Eigen::Index>(c.columns.size()))
-      throw InputError("q", "row " + std::to_string(k) + " has " + std::to_string(tr.q[k].size()) + " entries, expected " +
-                                std::to_string(c.columns.size()));
-    VecX full = rest;
-    for (std::size_t j = 0; j < c.columns.size(); ++j) full[c.columns[j]] = tr.q[k][static_cast<Eigen::Index>(j)];
-    if (k < o.command_noise.size()) {
-      if (o.command_noise[k].size() != nq) throw InputError("command_noise", "rows must have model.nq() entries");
-      full += o.command_noise[k];
-    }
-    c.Q.push_back(std::move(full));
-  }
-  const int K = static_cast<int>(c.Q.size());
-  if (tr.release_index < -1 || tr.release_index >= K)
-    throw InputError("release_index", "must be -1 (never) or a tick in [0, " + std::to_string(K - 1) + "]");
-  c.release_index = tr.release_index;
-  const auto g = model.find_link(tr.grasp_link);
-  if (!g) throw InputError("grasp_link", "'" + tr.grasp_link + "' is not a link of the model");
-  if (*g == 0) throw InputError("grasp_link", "the root link cannot hold the ball");
-  c.grasp_link = *g;
-  return c;
-}
-
-void check_ball(const SimulationOptions& o) {
-  if (!(o.ball_radius > 0.0) || !std::isfinite(o.ball_radius)) throw InputError("ball_radius", "must be positive");
-  if (!(o.ball_mass > 0.0) || !std::isfinite(o.ball_mass)) throw InputError("ball_mass", "must be positive");
-  if (!(o.drag_coefficient >= 0.0) || !std::isfinite(o.drag_coefficient))
-    throw InputError("drag_coefficient", "must be >= 0");
-  if (!(o.air_density >= 0.0) || !std::isfinite(o.air_density)) throw InputError("air_density", "must be >= 0");
-  if (!(o.gravity > 0.0) || !std::isfinite(o.gravity)) throw InputError("gravity", "must be positive");
-  if (!std::isfinite(o.floor_z)) throw InputError("floor_z", "must be finite");
-  if (!(o.time_cap >= 0.0) || !std::isfinite(o.time_cap)) throw InputError("time_cap", "must be >= 0");
-  if (o.record_every < 0) throw InputError("record_every", "must be >= 0");
-  if (!std::isfinite(o.release_delay)) throw InputError("release_delay", "must be finite");
-}
-
-sim::BallParameters ball_parameters(const SimulationOptions& o) {
-  sim::BallParameters b;
-  b.radius = o.ball_radius;
-  b.mass = o.ball_mass;
-  b.drag_coefficient = o.drag_coefficient;
-  b.air_density = o.air_density;
-  return b;
-}
-
-// Per-link velocities and the whole-body quantities of the robot (+ held ball), in double.
-struct Mechanics {
-  const Model& model;
-  int grasp = -1;
-  double m_ball = 0.0, I_ball = 0.0;
-  Vec3 g_W;
-  KinematicsData kin;
-  std::vector<Vec3> w_WL, v_WLo;  // angular velocity, velocity of the link origin
-
-  // Outputs of update(); "ball" = the ball as if attached to the grasp link.
-  double m_robot = 0.0;
-  Vec3 p_WCom_robot = Vec3::Zero();
-  Vec3 P_robot = Vec3::Zero(), L_robot = Vec3::Zero(), G_robot = Vec3::Zero();  // momenta; sum p x m g
-  double E_robot = 0.0;
-  Vec3 p_WBall = Vec3::Zero(), v_WBall = Vec3::Zero();
-  Vec3 P_ball = Vec3::Zero(), L_ball = Vec3::Zero(), G_ball = Vec3::Zero();
-  double E_ball = 0.0;
-
-  Mechanics(const Model& m, int grasp_link, const SimulationOptions& o)
-      : model(m), grasp(grasp_link), m_ball(o.ball_mass),
-        I_ball(2.0 / 3.0 * o.ball_mass * o.ball_radius * o.ball_radius), g_W(0, 0, -o.gravity), kin(m),
-        w_WL(m.links.size()), v_WLo(m.links.size()) {}
-
-  void update(const VecX& q, const VecX& qd) {
-    forward_kinematics(model, q, kin);
-    const std::size_t n = model.links.size();
-    w_WL[0].setZero();
-    v_WLo[0].setZero();
-    m_robot = 0.0;
-    Vec3 mc = Vec3::Zero();
-    P_robot.setZero();
-    L_robot.setZero();
-    G_robot.setZero();
-    E_robot = 0.0;
-    for (std::size_t l = 0; l < n; ++l) {
-      const Link& link = model.links[l];
-      const Iso3& X_WL = kin.X_WL[l];
-      if (l > 0) {
-        const Joint& J = model.joints[uz(link.parent_joint)];
-        const std::size_t p = uz(J.parent_link);
-        const Vec3 r = X_WL.translation() - kin.X_WL[p].translation();
-        w_WL[l] = w_WL[p];
-        v_WLo[l] = v_WLo[p] + w_WL[p].cross(r);
-        if (J.q_index >= 0) {
-          const Vec3 a_W = X_WL.linear() * J.axis.normalized();
-          if (J.type == JointType::kPrismatic)
-            v_WLo[l] += a_W * qd[J.q_index];
-          else
-            w_WL[l] += a_W * qd[J.q_index];
-        }
-      }
-      const double m = link.inertial.mass;
-      if (m <= 0.0) continue;
-      const Vec3 c = X_WL * link.inertial.p_LCom;
-      const Vec3 v_c = v_WLo[l] + w_WL[l].cross(c - X_WL.translation());
-      const Mat3 I_W = X_WL.linear() * link.inertial.I_Com * X_WL.linear().transpose();
-      m_robot += m;
-      mc += m * c;
-      P_robot += m * v_c;
-      L_robot += m * c.cross(v_c) + I_W * w_WL[l];
-      G_robot += c.cross(m * g_W);
-      E_robot += 0.5 * m * v_c.squaredNorm() + 0.5 * w_WL[l].dot(I_W * w_WL[l]) - m * g_W.dot(c);
-    }
-    p_WCom_robot = mc / m_robot;
-    const std::size_t g = uz(grasp);
-    p_WBall = kin.X_WL[g].translation();
-    v_WBall = v_WLo[g];
-    P_ball = m_ball * v_WBall;
-    L_ball = m_ball * p_WBall.cross(v_WBall) + I_ball * w_WL[g];
-    G_ball = p_WBall.cross(m_ball * g_W);
-    E_ball = 0.5 * m_ball * v_WBall.squaredNorm() + 0.5 * I_ball * w_WL[g].squaredNorm() - m_ball * g_W.dot(p_WBall);
-  }
-};
-
-// Joint-space mass matrix at q with the ball in the hand (columns of the inverse
-// dynamics without gravity).
-Eigen::MatrixXd mass_matrix(const Model& model, const VecX& q, int grasp, double m_ball) {
-  DynamicsOptions dyn;
-  dyn.gravity = 0.0;
-  dyn.payload = PointMass{grasp, Vec3::Zero(), m_ball};
-  KinematicsData kin(model);
-  const int n = model.nq();
-  Eigen::MatrixXd M(n, n);
-  const VecX zero = VecX::Zero(n);
-  for (int j = 0; j < n; ++j) {
-    VecX e = zero;
-    e[j] = 1.0;
-    M.col(j) = inverse_dynamics(model, q, zero, e, dyn, kin);
-  }
-  return 0.5 * (M + M.transpose());
-}
-
-struct Gains {
-  VecX kp, kd;
-};
-
-void check_gains(const Model& model, const SimulationOptions& o) {
-  const int nq = model.nq();
-  const bool given_kp = o.kp.size() != 0, given_kd = o.kd.size() != 0;
-  if ((given_kp && o.kp.size() != nq) || (given_kd && o.kd.size() != nq))
-    throw InputError("kp/kd", "must have " + std::to_string(nq) + " entries (the model's q) or none");
-  if ((given_kp && (!o.kp.allFinite() || (o.kp.array() < 0).any())) ||
-      (given_kd && (!o.kd.allFinite() || (o.kd.array() < 0).any())))
-    throw InputError("kp/kd", "gains must be finite and >= 0");
-  if (!given_kp || !given_kd) {
-    if (!(o.bandwidth_hz > 0.0) || !std::isfinite(o.bandwidth_hz)) throw InputError("bandwidth_hz", "must be positive");
-    if (!(o.damping_ratio >= 0.0) || !std::isfinite(o.damping_ratio))
-      throw InputError("damping_ratio", "must be >= 0");
-  }
-}
-
-Gains make_gains(const Model& model, const Commands& c, const SimulationOptions& o) {
-  check_gains(model, o);
-  const int nq = model.nq();
-  const bool given_kp = o.kp.size() != 0, given_kd = o.kd.size() != 0;
-  Gains g;
-  // The inertia each joint moves when all the others are free, 1 / (M^-1)_jj (the
-  // smallest it can see), minimised over up to kGainPoses commands spread over the
-  // trajectory. Scaling kp and kd with it keeps every coupled closed-loop mode near the
-  // bandwidth at every pose; with the diagonal M_jj (all others rigid), or with one pose
-  // only, the Hubo's elbow and leg modes reach 4-6x the bandwidth and the explicit
-  // damping term blows up at 1 kHz.
-  VecX I;
-  if (!given_kp || !given_kd) {
-    constexpr int kGainPoses = 16;
-    const int K = static_cast<int>(c.Q.size());
-    const int S = std::min(K, kGainPoses);
-    I = VecX::Constant(nq, kInf);
-    for (int i = 0; i < S; ++i) {
-      const int k = S == 1 ? 0 : static_cast<int>(std::lround(static_cast<double>(i) * (K - 1) / (S - 1)));
-      if (!c.Q[uz(k)].allFinite()) continue;
-      const Eigen::MatrixXd M = mass_matrix(model, c.Q[uz(k)], c.grasp_link, o.ball_mass);
-      I = I.cwiseMin(VecX(M.ldlt().solve(Eigen::MatrixXd::Identity(nq, nq)).diagonal().cwiseInverse()));
-    }
-    if (!I.allFinite()) {
-      const Eigen::MatrixXd M = mass_matrix(model, model.zero_configuration(), c.grasp_link, o.ball_mass);
-      I = M.ldlt().solve(Eigen::MatrixXd::Identity(nq, nq)).diagonal().cwiseInverse();
-    }
-    I = I.cwiseMax(sim::kTinyInertia);
-  }
-  const double w = 2.0 * M_PI * o.bandwidth_hz;
-  g.kp = given_kp ? o.kp : VecX(I * w * w);
-  g.kd = given_kd ? o.kd : VecX(I * (2.0 * o.damping_ratio * w));
-  return g;
-}
-
-// Limit events per joint. A joint back over its limit within merge_gap of its last
-// event continues that event (a servo chattering at the limit is one event).
-struct EventTracker {
-  enum State : char { kIdle, kActive, kPending };
-  std::vector<LimitEvent> open;
-  std::vector<State> state;
-  std::vector<LimitEvent>* out = nullptr;
-  double merge_gap = 0.0;
-
-  void init(const Model& model, std::vector<LimitEvent>* sink, double gap) {
-    open.assign(uz(model.nq()), LimitEvent{});
-    state.assign(uz(model.nq()), kIdle);
-    out = sink;
-    merge_gap = gap;
-    for (int i = 0; i < model.nq(); ++i) {
-      open[uz(i)].joint = model.q_joint(i).name;
-      open[uz(i)].q_index = i;
-    }
-  }
-  void update(int i, bool over, double t, double demand, double limit, double T_r) {
-    LimitEvent& e = open[uz(i)];
-    State& st = state[uz(i)];
-    if (st == kPending && t - e.t_end > merge_gap + 1e-12) {
-      out->push_back(e);
-      st = kIdle;
-    }
-    if (!over) {
-      if (st == kActive) st = kPending;
-      return;
-    }
-    if (st == kIdle) {
-      e.t_start = t;
-      e.peak_demand = 0.0;
-    }
-    st = kActive;
-    e.t_end = t;
-    e.limit = limit;
-    if (std::abs(demand) > std::abs(e.peak_demand)) {
-      e.peak_demand = demand;
-      e.t_peak = t;
-      e.tick = static_cast<int>(std::floor(t / T_r + 1e-9));
-    }
-  }
-  void close() {
-    for (std::size_t i = 0; i < open.size(); ++i)
-      if (state[i] != kIdle) {
-        out->push_back(open[i]);
-        state[i] = kIdle;
-      }
-    std::sort(out->begin(), out->end(), [](const LimitEvent& a, const LimitEvent& b) {
-      return a.t_start < b.t_start || (a.t_start == b.t_start && a.q_index < b.q_index);
-    });
-  }
-};
-
-// Drag-free landing from (p, v) at the height z_land (the later root).
-Vec3 ballistic_landing(const Vec3& p, const Vec3& v, double g, double z_land) {
-  if (!p.allFinite() || !v.allFinite()) return Vec3::Constant(kNaN);
-  const double disc = v.z() * v.z() + 2.0 * g * (p.z() - z_land);
-  if (disc < 0) return Vec3::Constant(kNaN);
-  const double t = (v.z() + std::sqrt(disc)) / g;
-  return Vec3(p.x() + v.x() * t, p.y() + v.y() * t, z_land);
-}
-
-// Time in [0, h] at which z0 + vz t + az t^2 / 2 first reaches z_c; h when it does not.
-double crossing_time(double z0, double vz, double az, double z_c, double h) {
-  const double c = z0 - z_c;
-  if (c <= 0) return 0.0;
-  if (std::abs(az) < 1e-12) return vz < 0 ? std::min(h, -c / vz) : h;
-  const double disc = vz * vz - 2.0 * az * c;
-  if (disc < 0) return h;
-  const double s = std::sqrt(disc);
-  double best = h;
-  for (const double t : {(-vz - s) / az, (-vz + s) / az})
-    if (t >= 0 && t < best) best = t;
-  return best;
-}
-
-// xy box of the collision geometry within 1 cm of the floor at pose q.
-bool support_box(const Model& model, const VecX& q, double floor_z, Vec3* lo, Vec3* hi) {
-  KinematicsData kin(model);
-  forward_kinematics(model, q.allFinite() ? q : model.zero_configuration(), kin);
-  bool any = false;
-  *lo = Vec3::Constant(kInf);
-  *hi = Vec3::Constant(-kInf);
-  auto add = [&](const Vec3& p_W) {
-    if (p_W.z() > floor_z + 0.01) return;
-    any = true;
-    *lo = lo->cwiseMin(p_W);
-    *hi = hi->cwiseMax(p_W);
-  };
-  for (std::size_t l = 0; l < model.links.size(); ++l)
-    for (const Shape& s : model.links[l].collisions) {
-      const Iso3 X_WG = kin.X_WL[l] * s.X_LG;
-      switch (s.type) {
-        case ShapeType::kBox:
-          for (int k = 0; k < 8; ++k)
-            add(X_WG * Vec3((k & 1 ? 1 : -1) * s.half_extents.x(), (k & 2 ? 1 : -1) * s.half_extents.y(),
-                            (k & 4 ? 1 : -1) * s.half_extents.z()));
-          break;
-        case ShapeType::kCylinder:
-          for (int k = 0; k < 32; ++k) {
-            const double a = 2.0 * M_PI * (k % 16) / 16.0;
-            add(X_WG * Vec3(s.radius * std::cos(a), s.radius * std::sin(a), (k < 16 ? -0.5 : 0.5) * s.length));
-          }
-          break;
-        case ShapeType::kSphere:
-          add(X_WG.translation() - Vec3(0, 0, s.radius));
-          break;
-        case ShapeType::kMesh:
-          if (s.mesh)
-            for (const Eigen::Vector3f& v : s.mesh->vertices) add(X_WG * v.cast<double>());
-          break;
-      }
-    }
-  lo->z() = hi->z() = floor_z;
-  return any;
-}
-
-// The servo's static equilibrium near q0 (pure PD sags by the gravity torque / kp):
-// starting there, the run begins at rest instead of with a gravity transient.
-VecX servo_equilibrium(const Model& model, const VecX& q0, const Gains& g, Feedforward ff, int grasp,
-                       const SimulationOptions& o) {
-  if (ff != Feedforward::kNone || !q0.allFinite()) return q0;
-  DynamicsOptions dyn;
-  dyn.gravity = o.gravity;
-  dyn.payload = PointMass{grasp, Vec3::Zero(), o.ball_mass};
-  KinematicsData kin(model);
-  VecX q = q0;
-  for (int it = 0; it < 20; ++it) {
-    const VecX tau_g = gravity_torques(model, q, dyn, kin);
-    VecX next = q0;
-    for (Eigen::Index i = 0; i < q.size(); ++i)
-      if (g.kp[i] > 0) next[i] = q0[i] - tau_g[i] / g.kp[i];
-    const double change = (next - q).cwiseAbs().maxCoeff();
-    q = next;
-    if (change < 1e-12) break;
-  }
-  return q;
-}
 
 std::string joint_list(const Model& model, const VecX& v) {
   std::string s;
@@ -442,23 +88,36 @@ std::string joint_list(const Model& model, const VecX& v) {
   return s;
 }
 
+void check_limits(const Model& model, const ActuatorLimits& limits, const SimulationOptions& o) {
+  if (!o.ideal && limits.size() != model.nq())
+    throw InputError("limits", "actuator limits are for a model with a different q size");
+  if (limits.size() == model.nq() && !o.ideal && o.shutdown) {
+    if (limits.shutdown_torque.size() != 0 && limits.shutdown_torque.size() != model.nq())
+      throw InputError("limits", "shutdown_torque must have the model's q size");
+    if (!(limits.shutdown_window_s >= 0.0) || !std::isfinite(limits.shutdown_window_s))
+      throw InputError("shutdown_window_s", "must be >= 0");
+  }
+}
+
 }  // namespace
 
 void check_simulation_input(const Model& model, const ActuatorLimits& limits, const CommandTrajectory& trajectory,
                             const SimulationOptions& options) {
-  check_ball(options);
-  resolve(model, trajectory, options);
-  check_gains(model, options);
-  if (!options.ideal && limits.size() != model.nq())
-    throw InputError("limits", "actuator limits are for a model with a different q size");
+  sim::check_ball(options);
+  sim::resolve(model, trajectory, options);
+  sim::check_gains(model, options);
+  check_limits(model, limits, options);
 }
 
 SimulationResult simulate_throw(const Model& model, const ActuatorLimits& limits, const CommandTrajectory& trajectory,
                                 const SimulationOptions& options) {
   const auto wall_start = Clock::now();
-  check_ball(options);
-  const Commands cmd = resolve(model, trajectory, options);
-  const Gains gains = make_gains(model, cmd, options);
+  sim::check_ball(options);
+  const Commands cmd = sim::resolve(model, trajectory, options);
+  sim::check_gains(model, options);
+  check_limits(model, limits, options);
+  const VecX armature = sim::run_armature(model, limits, options);
+  const sim::Gains gains = sim::make_gains(model, cmd, options, armature);
   const int nq = model.nq();
   const auto nqi = static_cast<Eigen::Index>(nq);
   const int K = static_cast<int>(cmd.Q.size());
@@ -466,46 +125,55 @@ SimulationResult simulate_throw(const Model& model, const ActuatorLimits& limits
   const double T_r = cmd.T_r;
 
   VecX v_max = VecX::Constant(nqi, kInf), tau_max = VecX::Constant(nqi, kInf);
+  VecX shutdown_torque = VecX::Zero(nqi);
   if (!options.ideal) {
-    if (limits.size() != nq) throw InputError("limits", "actuator limits are for a model with a different q size");
     for (Eigen::Index i = 0; i < nqi; ++i) {
       if (limits.max_velocity[i] > 0) v_max[i] = limits.max_velocity[i];
       if (limits.max_torque[i] > 0) tau_max[i] = limits.max_torque[i];
     }
+    if (options.shutdown && limits.shutdown_torque.size() == nqi) shutdown_torque = limits.shutdown_torque;
   }
+  std::vector<std::string> names;
+  for (int i = 0; i < nq; ++i) names.push_back(model.q_joint(i).name);
+  OvertorqueMonitor monitor(shutdown_torque, options.ideal ? 0.0 : limits.shutdown_window_s, names);
 
   SimulationResult R;
   R.dt = dt;
   R.kp = gains.kp;
   R.kd = gains.kd;
+  R.armature = armature;
   R.target_W = trajectory.target_W;
   R.planned_release_p_W = trajectory.planned_release_p_W;
   R.planned_release_v_W = trajectory.planned_release_v_W;
   const double z_land = options.floor_z + options.ball_radius;
   R.ballistic_landing_planned_W =
-      ballistic_landing(trajectory.planned_release_p_W, trajectory.planned_release_v_W, options.gravity, z_land);
-  R.support_known = support_box(model, cmd.Q.front(), options.floor_z, &R.support_min_W, &R.support_max_W);
+      sim::ballistic_landing(trajectory.planned_release_p_W, trajectory.planned_release_v_W, options.gravity, z_land);
+  R.support_known = sim::support_box(model, cmd.Q.front(), options.floor_z, &R.support_min_W, &R.support_max_W);
   const double t_cap = options.time_cap > 0 ? options.time_cap : (K - 1) * T_r + 3.0;
   const bool will_release = cmd.release_index >= 0;
   const double t_release = will_release ? std::max(0.0, cmd.release_index * T_r + options.release_delay) : kInf;
+  sim::TargetPlaneWatch plane;
+  plane.init(trajectory.target_W);
 
-  std::vector<int> recorded = cmd.columns;
-  for (const int qi : recorded) {
+  for (const int qi : cmd.columns) {
     JointSeries s;
     s.name = model.q_joint(qi).name;
     s.q_index = qi;
     R.joints.push_back(std::move(s));
   }
-  EventTracker torque_ev, vel_ev;
+  sim::EventTracker torque_ev, vel_ev;
   torque_ev.init(model, &R.torque_events, T_r);
   vel_ev.init(model, &R.velocity_events, T_r);
 
-  sim::BulletWorld world(&model, cmd.grasp_link, ball_parameters(options), options.gravity, options.floor_z);
-  Mechanics mech(model, cmd.grasp_link, options);
+  sim::BulletWorld world(&model, cmd.grasp_link, sim::ball_parameters(options), options.gravity, options.floor_z);
+  sim::Mechanics mech(model, cmd.grasp_link, options, armature);
+  sim::ActuatorDynamics act(model, armature, cmd.grasp_link, options.ball_mass, options.gravity);
+  const bool need_M = options.implicit_velocity_loop || act.armature_active();
   R.robot_mass = model.total_mass();
   const Vec3 g_W(0, 0, -options.gravity);
 
-  const VecX q_start = servo_equilibrium(model, cmd.Q.front(), gains, options.feedforward, cmd.grasp_link, options);
+  const VecX q_start =
+      sim::servo_equilibrium(model, cmd.Q.front(), gains, options.feedforward, cmd.grasp_link, options);
   world.set_state(q_start.allFinite() ? q_start : model.zero_configuration(), VecX::Zero(nqi));
 
   DynamicsOptions dyn;
@@ -513,7 +181,16 @@ SimulationResult simulate_throw(const Model& model, const ActuatorLimits& limits
   KinematicsData id_kin(model);
 
   VecX q, qd, q_prev, qd_prev, tau = VecX::Zero(nqi), demand = VecX::Zero(nqi);
-  VecX q_c(nqi), qd_ref(nqi), qd_cmd(nqi), qdd_cmd(nqi);
+  sim::Reference ref;
+  sim::DriveInput drive;
+  drive.kd = gains.kd;
+  drive.v.resize(nqi);
+  drive.tau_ff = VecX::Zero(nqi);
+  drive.tau_max = tau_max;
+  drive.off.assign(static_cast<std::size_t>(nq), 0);
+  sim::DriveOutput out;
+  std::vector<char> v_sat(static_cast<std::size_t>(nq), 0);
+  VecX v_demand = VecX::Zero(nqi);
   Vec3 P_prev_r = Vec3::Zero(), L_prev_r = Vec3::Zero(), P_prev_b = Vec3::Zero(), L_prev_b = Vec3::Zero();
   Vec3 G_prev_r = Vec3::Zero(), G_prev_b = Vec3::Zero();
   double h_prev = dt, work = 0.0;
@@ -522,6 +199,9 @@ SimulationResult simulate_throw(const Model& model, const ActuatorLimits& limits
   double t = 0.0;
   Vec3 cop_static = Vec3::Constant(kNaN);
   Vec3 ball_p_step = Vec3::Zero(), ball_v_step = Vec3::Zero();
+  const long ticks_per_command = std::max(1L, std::lround(T_r / dt));
+  const long refresh_every = options.mass_matrix_every > 0 ? options.mass_matrix_every : ticks_per_command;
+  bool M_held = true;
 
   auto stop_non_finite = [&](const std::string& what) {
     R.status = SimulationStatus::kNonFiniteState;
@@ -575,7 +255,7 @@ SimulationResult simulate_throw(const Model& model, const ActuatorLimits& limits
       R.release_v_W = mech.v_WBall;
       R.release_p_error = R.release_p_W - R.planned_release_p_W;
       R.release_v_error = R.release_v_W - R.planned_release_v_W;
-      R.ballistic_landing_achieved_W = ballistic_landing(R.release_p_W, R.release_v_W, options.gravity, z_land);
+      R.ballistic_landing_achieved_W = sim::ballistic_landing(R.release_p_W, R.release_v_W, options.gravity, z_land);
       world.release_ball(mech.p_WBall, mech.v_WBall);
       R.ball_t.push_back(t);
       R.ball_p_W.push_back(mech.p_WBall);
@@ -584,71 +264,93 @@ SimulationResult simulate_throw(const Model& model, const ActuatorLimits& limits
         R.landed = true;
         R.t_landing = t;
         R.landing_p_W = mech.p_WBall;
+        plane.finish(t, mech.p_WBall, mech.v_WBall, g_W);
         done = true;
       }
     }
     const Vec3 ball_now = held ? mech.p_WBall : world.ball_position();
 
+    // The length of the step from t: to the next grid point, or to the release when it
+    // falls inside this step.
+    const double h_next = [&] {
+      double t_next = static_cast<double>(k_grid + 1) * dt;
+      if (held && will_release && t_release > t + kMinSplit && t_release < t_next - kMinSplit) t_next = t_release;
+      return t_next - t;
+    }();
+
     // Command at t.
-    const int k = std::min(static_cast<int>(std::floor(t / T_r + 1e-9)), K - 1);
-    const double frac = k >= K - 1 ? 0.0 : std::clamp(t / T_r - k, 0.0, 1.0);
-    const VecX& Qk = cmd.Q[uz(k)];
-    const VecX& Qn = cmd.Q[uz(std::min(k + 1, K - 1))];
-    const int kr = std::clamp(static_cast<int>(std::lround(t / T_r)), 0, K - 1);
-    const VecX& Qr = cmd.Q[uz(kr)];
-    const VecX& Qr_prev = cmd.Q[uz(std::max(kr - 1, 0))];
-    const VecX& Qr_next = cmd.Q[uz(std::min(kr + 1, K - 1))];
-    qd_cmd = (Qn - Qk) / T_r;
-    qdd_cmd = (Qr_next - 2.0 * Qr + Qr_prev) / (T_r * T_r);
-    if (options.interpolation == Interpolation::kLinear) {
-      q_c = Qk + frac * (Qn - Qk);
-      qd_ref = qd_cmd;
-    } else {
-      q_c = Qk;
-      qd_ref.setZero();
-    }
-    if (!q_c.allFinite() || !qd_cmd.allFinite() || !qdd_cmd.allFinite()) {
-      stop_non_finite("non-finite command (" + joint_list(model, q_c.allFinite() ? VecX(qd_cmd + qdd_cmd) : q_c) + ")");
+    sim::reference(cmd, options.interpolation, t, h_next, ref);
+    if (!ref.q_c.allFinite() || !ref.qd_cmd.allFinite() || !ref.qdd_cmd.allFinite()) {
+      stop_non_finite("non-finite command (" +
+                      joint_list(model, ref.q_c.allFinite() ? VecX(ref.qd_cmd + ref.qdd_cmd) : ref.q_c) + ")");
       break;
     }
 
-    // Servo: a P position loop feeding a velocity loop (tau = kp e + kd (qd_ref - qd)
-    // when unsaturated); the velocity reference is clamped to the actuator's speed, then
-    // the torque to its limit.
-    VecX tau_ff = VecX::Zero(nqi);
+    // The mass matrix (+ armature) of this step: every refresh_every steps and whenever
+    // the hand's load changed.
+    if (need_M && (!act.fresh() || k_grid % refresh_every == 0 || M_held != held)) {
+      act.refresh(q, held);
+      M_held = held;
+    }
+
+    // Servo: the position loop (sampled) asks the velocity loop for v, limited to the
+    // no-load speed; the velocity loop's torque is limited to the peak torque.
     if (options.feedforward != Feedforward::kNone) {
       dyn.payload = held ? PointMass{cmd.grasp_link, Vec3::Zero(), options.ball_mass} : PointMass{};
-      tau_ff = options.feedforward == Feedforward::kGravity
-                   ? gravity_torques(model, q_c, dyn, id_kin)
-                   : inverse_dynamics(model, q_c, options.interpolation == Interpolation::kLinear ? qd_cmd : VecX::Zero(nqi),
-                                      options.interpolation == Interpolation::kLinear ? qdd_cmd : VecX::Zero(nqi), dyn, id_kin);
+      const bool lin = options.interpolation != Interpolation::kZeroOrderHold;
+      if (options.feedforward == Feedforward::kGravity) {
+        drive.tau_ff = gravity_torques(model, ref.q_c, dyn, id_kin);
+      } else {
+        const VecX qdd_ff = lin ? ref.qdd_ff : VecX(VecX::Zero(nqi));
+        drive.tau_ff = inverse_dynamics(model, ref.q_c, lin ? ref.qd_ref : VecX(VecX::Zero(nqi)), qdd_ff, dyn, id_kin) +
+                       armature.cwiseProduct(qdd_ff);
+      }
     }
     for (Eigen::Index i = 0; i < nqi; ++i) {
-      const double kp = gains.kp[i], kd = gains.kd[i];
-      const double e = q_c[i] - q[i];
-      double tau_pd = kp * e + kd * (qd_ref[i] - qd[i]);
-      bool v_sat = false;
-      double v_demand = 0.0;
-      if (std::isfinite(v_max[i])) {
-        if (kd > 0) {
-          v_demand = qd_ref[i] + kp / kd * e;
-          if (std::abs(v_demand) > v_max[i]) {
-            v_sat = true;
-            tau_pd = kd * (std::copysign(v_max[i], v_demand) - qd[i]);
-          }
-        } else if (std::abs(qd[i]) > v_max[i] && tau_pd * qd[i] > 0) {
-          v_sat = true;
-          v_demand = qd[i];
-          tau_pd = 0.0;
+      const sim::ServoStep s =
+          sim::servo_step(gains.kp[i], gains.kd[i], ref.q_c[i], ref.qd_ref[i], q[i], qd[i], v_max[i], drive.tau_ff[i]);
+      v_sat[static_cast<std::size_t>(i)] = s.v_saturated;
+      v_demand[i] = s.v_demand;
+      // The velocity the position loop hands the velocity loop (what kd multiplies).
+      const double e = ref.q_c[i] - q[i];
+      double v = ref.qd_ref[i] + (gains.kd[i] > 0 ? gains.kp[i] / gains.kd[i] * e : 0.0);
+      if (s.v_saturated && gains.kd[i] > 0) v = std::copysign(v_max[i], s.v_demand);
+      drive.v[i] = v;
+      demand[i] = s.demand;
+    }
+    VecX tau_link;
+    for (int attempt = 0; attempt < 2; ++attempt) {
+      if (options.implicit_velocity_loop && (gains.kd.array() > 0).all()) {
+        act.solve_implicit(q, qd, h_next, held, drive, out);
+        demand = out.demand;
+        tau = out.tau_m;
+        tau_link = out.tau_link;
+      } else {
+        for (Eigen::Index i = 0; i < nqi; ++i)
+          tau[i] = drive.off[static_cast<std::size_t>(i)] ? 0.0 : std::clamp(demand[i], -tau_max[i], tau_max[i]);
+        tau_link = act.armature_active() ? act.link_torque(q, qd, tau, held) : tau;
+      }
+      // The over-torque rule on this step's demand: a joint it switches off gets no
+      // torque from this step on (solve again without it; the rule saw this sample).
+      if (attempt > 0) break;
+      bool tripped = false;
+      for (int i = 0; i < nq; ++i) {
+        const auto ui = static_cast<std::size_t>(i);
+        if (drive.off[ui]) continue;
+        if (monitor.update(i, t, demand[i])) {
+          drive.off[ui] = 1;
+          tripped = true;
         }
       }
-      demand[i] = tau_pd + tau_ff[i];
-      tau[i] = std::clamp(demand[i], -tau_max[i], tau_max[i]);
-      torque_ev.update(static_cast<int>(i), std::abs(demand[i]) > tau_max[i], t, demand[i], tau_max[i], T_r);
-      vel_ev.update(static_cast<int>(i), v_sat, t, v_demand, v_max[i], T_r);
+      if (!tripped) break;
     }
-    if (!tau.allFinite()) {
-      stop_non_finite("non-finite torque (" + joint_list(model, tau) + ")");
+    for (Eigen::Index i = 0; i < nqi; ++i) {
+      const bool off = drive.off[static_cast<std::size_t>(i)] != 0;
+      torque_ev.update(static_cast<int>(i), !off && std::abs(demand[i]) > tau_max[i], t, demand[i], tau_max[i], T_r);
+      vel_ev.update(static_cast<int>(i), !off && v_sat[static_cast<std::size_t>(i)], t, v_demand[i], v_max[i], T_r);
+    }
+    if (!tau.allFinite() || !tau_link.allFinite()) {
+      stop_non_finite("non-finite torque (" + joint_list(model, tau.allFinite() ? tau_link : tau) + ")");
       break;
     }
 
@@ -657,9 +359,9 @@ SimulationResult simulate_throw(const Model& model, const ActuatorLimits& limits
       R.t.push_back(t);
       for (JointSeries& s : R.joints) {
         const auto i = static_cast<Eigen::Index>(s.q_index);
-        s.q_cmd.push_back(q_c[i]);
-        s.qd_cmd.push_back(qd_cmd[i]);
-        s.qdd_cmd.push_back(qdd_cmd[i]);
+        s.q_cmd.push_back(ref.q_c[i]);
+        s.qd_cmd.push_back(ref.qd_cmd[i]);
+        s.qdd_cmd.push_back(ref.qdd_cmd[i]);
         s.q.push_back(q[i]);
         s.qd.push_back(qd[i]);
         s.qdd.push_back(have_prev ? (qd[i] - qd_prev[i]) / h_prev : 0.0);
@@ -699,9 +401,8 @@ SimulationResult simulate_throw(const Model& model, const ActuatorLimits& limits
 
     // Step to the next grid point, or to the release when it falls inside this step.
     const double t_grid = static_cast<double>(k_grid + 1) * dt;
-    double t_next = t_grid;
-    if (held && will_release && t_release > t + kMinSplit && t_release < t_next - kMinSplit) t_next = t_release;
-    const double h = t_next - t;
+    const double t_next = t + h_next;
+    const double h = h_next;
     if (!held) {
       ball_p_step = world.ball_position();
       ball_v_step = world.ball_velocity();
@@ -714,14 +415,14 @@ SimulationResult simulate_throw(const Model& model, const ActuatorLimits& limits
     G_prev_b = mech.G_ball;
     q_prev = q;
     qd_prev = qd;
-    world.set_torques(tau);
+    world.set_torques(tau_link);
     world.step(h);
     ++R.steps;
     h_prev = h;
     have_prev = true;
-    if (t_next == t_grid) ++k_grid;
+    if (std::abs(t_next - t_grid) < 1e-12) ++k_grid;
     const double t0 = t;
-    t = t_next;
+    t = std::abs(t_next - t_grid) < 1e-12 ? t_grid : t_next;
 
     if (!held) {
       const Vec3 p = world.ball_position();
@@ -729,182 +430,41 @@ SimulationResult simulate_throw(const Model& model, const ActuatorLimits& limits
         stop_non_finite("non-finite ball state");
         break;
       }
+      // The step's constant-acceleration arc (gravity + drag at the step start).
+      const Vec3 a = (world.ball_velocity() - ball_v_step) / h;
       if (p.z() <= z_land || world.ball_touches_ground()) {
-        // First contact inside the step, on the step's constant-acceleration arc.
-        const Vec3 a = (world.ball_velocity() - ball_v_step) / h;
-        const double tau_c = crossing_time(ball_p_step.z(), ball_v_step.z(), a.z(), z_land, h);
+        // First contact inside the step.
+        const double tau_c = sim::crossing_time(ball_p_step.z(), ball_v_step.z(), a.z(), z_land, h);
+        plane.step(t0, ball_p_step, ball_v_step, a, tau_c);
         R.status = SimulationStatus::kLanded;
         R.landed = true;
         R.t_landing = t0 + tau_c;
         R.landing_p_W = ball_p_step + ball_v_step * tau_c + 0.5 * a * tau_c * tau_c;
         R.landing_p_W.z() = std::max(R.landing_p_W.z(), z_land);
+        plane.finish(R.t_landing, R.landing_p_W, ball_v_step + a * tau_c, a);
         R.ball_t.push_back(R.t_landing);
         R.ball_p_W.push_back(R.landing_p_W);
         done = true;
+      } else {
+        plane.step(t0, ball_p_step, ball_v_step, a, h);
       }
     }
   }
   torque_ev.close();
   vel_ev.close();
+  R.shutdowns = monitor.shutdowns();
   R.t_end = t;
   if (R.landed && R.target_W.allFinite()) R.landing_error = (R.landing_p_W - R.target_W).head<2>().norm();
+  if (plane.crossed && R.target_W.allFinite()) {
+    R.target_plane_crossed = true;
+    R.target_plane_extrapolated = plane.extrapolated;
+    R.t_target_plane = plane.t;
+    R.target_plane_p_W = plane.p_W;
+    R.target_plane_error = (plane.p_W - R.target_W).head<2>().norm();
+  }
   R.wall_seconds = std::chrono::duration<double>(Clock::now() - wall_start).count();
   R.real_time_factor = R.wall_seconds > 0 ? R.t_end / R.wall_seconds : 0.0;
   return R;
-}
-
-SimulationResult simulate_ball_flight(const Vec3& p_W0, const Vec3& v_W0, const SimulationOptions& options) {
-  const auto wall_start = Clock::now();
-  check_ball(options);
-  if (!(options.dt > 0.0) || !std::isfinite(options.dt)) throw InputError("dt", "must be a positive number of seconds");
-  if (!p_W0.allFinite() || !v_W0.allFinite()) throw InputError("ball state", "must be finite");
-  SimulationResult R;
-  R.dt = options.dt;
-  const double z_land = options.floor_z + options.ball_radius;
-  const double t_cap = options.time_cap > 0 ? options.time_cap : 10.0;
-  sim::BulletWorld world(nullptr, -1, ball_parameters(options), options.gravity, options.floor_z);
-  world.release_ball(p_W0, v_W0);
-  R.released = true;
-  R.release_p_W = p_W0;
-  R.release_v_W = v_W0;
-  R.ballistic_landing_achieved_W = ballistic_landing(p_W0, v_W0, options.gravity, z_land);
-  R.ball_t.push_back(0.0);
-  R.ball_p_W.push_back(p_W0);
-  long k = 0;
-  double t = 0.0;
-  if (p_W0.z() <= z_land) {
-    R.status = SimulationStatus::kLanded;
-    R.landed = true;
-    R.landing_p_W = p_W0;
-  }
-  while (!R.landed && t < t_cap - 1e-12) {
-    const Vec3 p0 = world.ball_position(), v0 = world.ball_velocity();
-    const double h = options.dt;
-    world.step(h);
-    ++k;
-    ++R.steps;
-    t = static_cast<double>(k) * h;
-    const Vec3 p = world.ball_position();
-    if (!p.allFinite()) {
-      R.status = SimulationStatus::kNonFiniteState;
-      R.message = "non-finite ball state at t = " + std::to_string(t) + " s";
-      break;
-    }
-    if (p.z() <= z_land || world.ball_touches_ground()) {
-      const Vec3 a = (world.ball_velocity() - v0) / h;
-      const double tc = crossing_time(p0.z(), v0.z(), a.z(), z_land, h);
-      R.status = SimulationStatus::kLanded;
-      R.landed = true;
-      R.t_landing = t - h + tc;
-      R.landing_p_W = p0 + v0 * tc + 0.5 * a * tc * tc;
-      R.landing_p_W.z() = std::max(R.landing_p_W.z(), z_land);
-      R.ball_t.push_back(R.t_landing);
-      R.ball_p_W.push_back(R.landing_p_W);
-      break;
-    }
-    if (options.record_every > 0 && k % options.record_every == 0) {
-      R.ball_t.push_back(t);
-      R.ball_p_W.push_back(p);
-    }
-  }
-  if (!R.landed && R.status != SimulationStatus::kNonFiniteState) R.status = SimulationStatus::kTimeCap;
-  R.t_end = R.landed ? R.t_landing : t;
-  R.wall_seconds = std::chrono::duration<double>(Clock::now() - wall_start).count();
-  R.real_time_factor = R.wall_seconds > 0 ? R.t_end / R.wall_seconds : 0.0;
-  return R;
-}
-
-MonteCarloResult simulate_monte_carlo(const Model& model, const ActuatorLimits& limits,
-                                      const CommandTrajectory& trajectory, const SimulationOptions& options,
-                                      const MonteCarloOptions& mc) {
-  const auto wall_start = Clock::now();
-  if (mc.runs < 1 || mc.runs > 1000000) throw InputError("runs", "must be in [1, 1000000]");
-  if (!(mc.release_jitter_s >= 0) || !std::isfinite(mc.release_jitter_s))
-    throw InputError("release_jitter_s", "must be >= 0");
-  if (!(mc.tracking_noise_rad >= 0) || !std::isfinite(mc.tracking_noise_rad))
-    throw InputError("tracking_noise_rad", "must be >= 0");
-  check_ball(options);
-  const Commands cmd = resolve(model, trajectory, options);
-  // The nominal gains for every run: the noise must not move the gains.
-  SimulationOptions base = options;
-  const Gains gains = make_gains(model, cmd, options);
-  base.kp = gains.kp;
-  base.kd = gains.kd;
-  base.record_every = 0;
-  base.command_noise.clear();
-
-  MonteCarloResult out;
-  out.runs.resize(uz(mc.runs));
-  std::atomic<int> next{0};
-  auto worker = [&]() {
-    for (int i = next++; i < mc.runs; i = next++) {
-      SampleRng rng(mc.seed, static_cast<std::uint64_t>(i));
-      SimulationOptions o = base;
-      o.release_delay = options.release_delay + mc.release_jitter_s * rng.normal();
-      if (mc.tracking_noise_rad > 0) {
-        o.command_noise.assign(cmd.Q.size(), VecX::Zero(model.nq()));
-        for (VecX& row : o.command_noise)
-          for (const int c : cmd.columns) row[c] = mc.tracking_noise_rad * rng.normal();
-      }
-      const SimulationResult r = simulate_throw(model, limits, trajectory, o);
-      MonteCarloRun& run = out.runs[uz(i)];
-      run.status = r.status;
-      run.release_delay = o.release_delay;
-      run.landing_p_W = r.landing_p_W;
-      run.landing_error = r.landing_error;
-      run.torque_events = static_cast<int>(r.torque_events.size());
-    }
-  };
-  int threads = mc.threads > 0 ? mc.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  threads = std::min(threads, mc.runs);
-  std::vector<std::thread> pool;
-  for (int i = 1; i < threads; ++i) pool.emplace_back(worker);
-  worker();
-  for (std::thread& th : pool) th.join();
-
-  // Statistics in run order (independent of the thread count).
-  std::vector<double> errors, spread;
-  Vec3 sum = Vec3::Zero();
-  for (const MonteCarloRun& r : out.runs) {
-    if (r.torque_events > 0) ++out.runs_with_torque_events;
-    if (r.status != SimulationStatus::kLanded) continue;
-    ++out.landed;
-    sum += r.landing_p_W;
-  }
-  if (out.landed > 0) {
-    out.mean_landing_W = sum / out.landed;
-    double sx = 0, sy = 0, se = 0, se2 = 0;
-    for (const MonteCarloRun& r : out.runs) {
-      if (r.status != SimulationStatus::kLanded) continue;
-      const Vec3 d = r.landing_p_W - out.mean_landing_W;
-      sx += d.x() * d.x();
-      sy += d.y() * d.y();
-      spread.push_back(d.head<2>().norm());
-      if (trajectory.target_W.allFinite()) {
-        se += r.landing_error;
-        se2 += r.landing_error * r.landing_error;
-        errors.push_back(r.landing_error);
-        out.max_error = std::max(out.max_error, r.landing_error);
-      }
-    }
-    const double n = out.landed;
-    out.std_x = out.landed > 1 ? std::sqrt(sx / (n - 1)) : 0.0;
-    out.std_y = out.landed > 1 ? std::sqrt(sy / (n - 1)) : 0.0;
-    auto median = [](std::vector<double> v) {
-      if (v.empty()) return 0.0;
-      std::sort(v.begin(), v.end());
-      const std::size_t m = v.size() / 2;
-      return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
-    };
-    out.cep50 = median(spread);
-    if (!errors.empty()) {
-      out.mean_error = se / n;
-      out.rms_error = std::sqrt(se2 / n);
-      out.median_error = median(errors);
-    }
-  }
-  out.wall_seconds = std::chrono::duration<double>(Clock::now() - wall_start).count();
-  return out;
 }
 
 }  // namespace throwmap

@@ -50,6 +50,14 @@ json event_json(const LimitEvent& e) {
               {"peak_demand", num(e.peak_demand)}, {"limit", num(e.limit)}};
 }
 
+json shutdown_json(const Shutdown& e) {
+  return json{{"joint", e.joint},
+              {"q_index", e.q_index},
+              {"t", e.t},
+              {"demand", num(e.demand)},
+              {"threshold", num(e.threshold)}};
+}
+
 }  // namespace
 
 CommandTrajectory command_trajectory_from_json(const std::string& text) {
@@ -128,8 +136,10 @@ std::string to_json(const SimulationResult& r, bool with_series, int indent) {
   j["wall_seconds"] = r.wall_seconds;
   j["real_time_factor"] = r.real_time_factor;
   json gains = json::object();
-  for (const JointSeries& s : r.joints)
+  for (const JointSeries& s : r.joints) {
     gains[s.name] = json{{"kp", num(r.kp[s.q_index])}, {"kd", num(r.kd[s.q_index])}};
+    if (r.armature.size() == r.kp.size()) gains[s.name]["armature"] = num(r.armature[s.q_index]);
+  }
   j["gains"] = gains;
   j["release"] = json{{"released", r.released},
                       {"t", r.t_release},
@@ -149,11 +159,19 @@ std::string to_json(const SimulationResult& r, bool with_series, int indent) {
                       {"error", r.landed ? num(r.landing_error) : json(nullptr)},
                       {"ballistic_from_achieved_release", vec(r.ballistic_landing_achieved_W)},
                       {"ballistic_from_planned_release", vec(r.ballistic_landing_planned_W)}};
+  j["target_plane"] = json{{"crossed", r.target_plane_crossed},
+                           {"extrapolated", r.target_plane_extrapolated},
+                           {"t", r.target_plane_crossed ? json(r.t_target_plane) : json(nullptr)},
+                           {"p", r.target_plane_crossed ? vec(r.target_plane_p_W) : json(nullptr)},
+                           {"error", r.target_plane_crossed ? num(r.target_plane_error) : json(nullptr)}};
   json te = json::array(), ve = json::array();
   for (const LimitEvent& e : r.torque_events) te.push_back(event_json(e));
   for (const LimitEvent& e : r.velocity_events) ve.push_back(event_json(e));
   j["torque_events"] = te;
   j["velocity_events"] = ve;
+  json sd = json::array();
+  for (const Shutdown& e : r.shutdowns) sd.push_back(shutdown_json(e));
+  j["shutdowns"] = sd;
   j["reaction"] = json{{"robot_mass", r.robot_mass},
                        {"peak_horizontal_force", r.peak_horizontal_force},
                        {"peak_moment", r.peak_moment},
@@ -208,14 +226,27 @@ std::string to_json(const MonteCarloResult& r, int indent) {
   j["median_error"] = r.median_error;
   j["max_error"] = r.max_error;
   j["runs_with_torque_events"] = r.runs_with_torque_events;
+  j["runs_with_shutdown"] = r.runs_with_shutdown;
+  j["shutdown_rate"] = r.shutdown_rate;
+  json counts = json::object();
+  for (const JointCount& c : r.shutdown_counts) counts[c.joint] = c.runs;
+  j["shutdown_counts"] = counts;
+  j["target_plane_crossed"] = r.target_plane_crossed;
+  j["median_target_plane_error"] = r.median_target_plane_error;
+  j["max_target_plane_error"] = r.max_target_plane_error;
   j["wall_seconds"] = r.wall_seconds;
   json runs = json::array();
-  for (const MonteCarloRun& run : r.runs)
+  for (const MonteCarloRun& run : r.runs) {
+    json sd = json::array();
+    for (const Shutdown& e : run.shutdowns) sd.push_back(shutdown_json(e));
     runs.push_back(json{{"status", to_string(run.status)},
                         {"release_delay", run.release_delay},
                         {"landing", vec(run.landing_p_W)},
                         {"error", num(run.landing_error)},
-                        {"torque_events", run.torque_events}});
+                        {"target_plane_error", run.target_plane_crossed ? num(run.target_plane_error) : json(nullptr)},
+                        {"torque_events", run.torque_events},
+                        {"shutdowns", sd}});
+  }
   j["samples"] = runs;
   return j.dump(indent);
 }

@@ -5,12 +5,15 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iostream>
 
 #include "srm_test_arm.hpp"
 #include "test_support.hpp"
 #include "throw_simulation_bullet.hpp"
 #include "throwmap/chain.hpp"
 #include "throwmap/error.hpp"
+#include "throwmap/inverse_dynamics.hpp"
+#include "throwmap/model_loader.hpp"
 #include "throwmap/random.hpp"
 #include "throwmap/throw_planner.hpp"
 #include "throwmap/throw_simulation.hpp"
@@ -48,6 +51,12 @@ CommandTrajectory rsp_swing(const Model& m, double q0, double q1, double T) {
 }
 
 double horizontal(const Vec3& a, const Vec3& b) { return (a - b).head<2>().norm(); }
+
+// Drag-free crossing of height z on the way down from (p, v).
+Vec3 sim_ballistic(const Vec3& p, const Vec3& v, double z) {
+  const double g = 9.81, t = (v.z() + std::sqrt(v.z() * v.z() + 2 * g * (p.z() - z))) / g;
+  return Vec3(p.x() + v.x() * t, p.y() + v.y() * t, z);
+}
 
 TEST(ThrowSimulation, BulletMultibodyMatchesTheModelKinematics) {
   const Model& m = test::hubo();
@@ -243,13 +252,19 @@ TEST(ThrowSimulation, NonFiniteCommandsEndWithAStatus) {
   EXPECT_NE(r.message.find("REP"), std::string::npos) << r.message;
   EXPECT_LT(r.t_end, 0.31);
   EXPECT_GT(r.t_end, 0.28);
-  // Absurd gains: the explicit servo diverges, reported, no crash.
+  // Absurd gains: the explicit servo diverges, reported, no crash; the drive's implicit
+  // velocity loop stays stable at any gain.
   SimulationOptions o;
   o.ideal = true;
   o.kp = VecX::Constant(m.nq(), 1e7);
   o.kd = VecX::Constant(m.nq(), 1e5);
+  o.record_every = 0;
+  o.implicit_velocity_loop = false;
   const SimulationResult d = simulate_throw(m, ActuatorLimits{}, rsp_swing(m, 0.3, -1.2, 0.3), o);
   EXPECT_TRUE(d.status == SimulationStatus::kDiverged || d.status == SimulationStatus::kNonFiniteState);
+  o.implicit_velocity_loop = true;
+  const SimulationResult s = simulate_throw(m, ActuatorLimits{}, rsp_swing(m, 0.3, -1.2, 0.3), o);
+  EXPECT_EQ(s.status, SimulationStatus::kLanded) << s.message;
 }
 
 TEST(ThrowSimulation, MonteCarloIsDeterministicAndThreadIndependent) {
@@ -419,10 +434,347 @@ TEST(ThrowSimulation, IdealActuatorsLandThePlanNearTheTarget) {
   SimulationOptions o;
   o.ideal = true;
   o.feedforward = Feedforward::kInverseDynamics;
+  o.interpolation = Interpolation::kCubic;
   const SimulationResult r = simulate_throw(m, default_actuator_limits(m), p.trajectory, o);
   ASSERT_EQ(r.status, SimulationStatus::kLanded) << r.message;
   EXPECT_LT(r.landing_error, 0.06);
   EXPECT_LT(r.release_v_error.norm(), 0.05);
+}
+
+
+// A single pendulum about y: a 2 kg point-like bob 0.5 m from the joint (plus its own
+// small inertia), hanging at q = 0; the ball rides at the joint axis (no lever arm).
+const char* kPendulum = R"(<robot name="pendulum">
+  <link name="base"><inertial><mass value="10"/><inertia ixx="1" iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="arm"><inertial><origin xyz="0 0 -0.5"/><mass value="2"/>
+    <inertia ixx="0.001" iyy="0.001" izz="0.001" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="grip"/>
+  <joint name="swing" type="revolute"><parent link="base"/><child link="arm"/><origin xyz="0 0 0"/>
+    <axis xyz="0 1 0"/><limit lower="-3" upper="3" velocity="0" effort="0"/></joint>
+  <joint name="grip_fixed" type="fixed"><parent link="arm"/><child link="grip"/><origin xyz="0 0 0"/></joint></robot>)";
+
+ActuatorLimits pendulum_limits(double rotor_inertia, double reduction) {
+  ActuatorLimits a;
+  a.max_velocity = VecX::Zero(1);
+  a.max_torque = VecX::Zero(1);
+  a.continuous_torque = VecX::Zero(1);
+  a.reduction = VecX::Constant(1, reduction);
+  a.rotor_inertia = VecX::Constant(1, rotor_inertia);
+  a.shutdown_torque = VecX::Zero(1);
+  return a;
+}
+
+CommandTrajectory hold(double q, int ticks) {
+  CommandTrajectory tr;
+  tr.T_r = 0.01;
+  tr.q.assign(static_cast<std::size_t>(ticks), VecX::Constant(1, q));
+  tr.grasp_link = "grip";
+  return tr;
+}
+
+// Issue #12: the reflected rotor inertia J_a = J_rotor N^2 (here 2e-5 kg m^2 x 100^2 =
+// 0.2 kg m^2) is in the dynamics. (1) No servo, released horizontal: the first
+// acceleration is m g l / (I + J_a), I = m l^2 + I_yy. (2) Default servo around the
+// hanging pose: a 0.05 rad step rings at the damped frequency of the inertia I + J_a
+// with stiffness kp + m g l; without the armature the same gains ring 2x faster.
+TEST(ThrowSimulation, ArmatureMatchesTheAnalyticPendulum) {
+  const Model m = load_model_from_string(kPendulum, ".");
+  const double I = 2.0 * 0.25 + 0.001, J_a = 2e-5 * 100 * 100, mgl = 2.0 * 9.81 * 0.5;
+  const ActuatorLimits limits = pendulum_limits(2e-5, 100);
+  ASSERT_NEAR(limits.armature()[0], J_a, 1e-12);
+  SimulationOptions o;
+  o.ball_mass = 1e-6;
+  o.ball_radius = 0.01;
+  o.time_cap = 0.02;
+  o.kp = VecX::Zero(1);
+  o.kd = VecX::Zero(1);
+  for (const bool with : {true, false}) {
+    o.armature = with;
+    const SimulationResult r = simulate_throw(m, limits, hold(M_PI / 2, 3), o);
+    ASSERT_GE(r.joints[0].qdd.size(), 3u);
+    // Gravity pulls the horizontal bob down: q decreases (axis +y, bob along +x at pi/2).
+    const double expected = -mgl / (I + (with ? J_a : 0.0));
+    EXPECT_NEAR(r.joints[0].qdd[1], expected, 0.002 * std::abs(expected)) << "armature " << with;
+    EXPECT_EQ(r.armature[0], with ? J_a : 0.0);
+  }
+
+  // Damped ringing under the (implicit) servo with fixed gains.
+  const double kp = 40.0, kd = 0.4;
+  o.kp = VecX::Constant(1, kp);
+  o.kd = VecX::Constant(1, kd);
+  o.time_cap = 2.0;
+  CommandTrajectory step = hold(0.0, 200);
+  for (std::size_t k = 10; k < step.q.size(); ++k) step.q[k][0] = 0.05;
+  for (const bool with : {true, false}) {
+    o.armature = with;
+    const SimulationResult r = simulate_throw(m, limits, step, o);
+    // Period from the upward crossings of the final value after the step (the servo
+    // sags under gravity: kp (0.05 - q) = m g l q).
+    const double q_ss = 0.05 * kp / (kp + mgl);
+    std::vector<double> up;
+    const std::vector<double>& q = r.joints[0].q;
+    for (std::size_t i = 1; i < q.size(); ++i)
+      if (r.t[i] > 0.11 && q[i - 1] < q_ss && q[i] >= q_ss)
+        up.push_back(r.t[i - 1] + (q_ss - q[i - 1]) / (q[i] - q[i - 1]) * (r.t[i] - r.t[i - 1]));
+    ASSERT_GE(up.size(), 3u) << "armature " << with;
+    const double period = (up.back() - up.front()) / static_cast<double>(up.size() - 1);
+    const double J = I + (with ? J_a : 0.0);
+    const double wn2 = (kp + mgl) / J, zeta_w = kd / (2.0 * J);
+    const double analytic = 2.0 * M_PI / std::sqrt(wn2 - zeta_w * zeta_w);
+    EXPECT_NEAR(period, analytic, 0.01 * analytic) << "armature " << with;
+  }
+}
+
+// Issue #12: default gains scale with the inertia the joint moves, armature included.
+TEST(ThrowSimulation, DefaultGainsIncludeTheArmature) {
+  const Model m = load_model_from_string(kPendulum, ".");
+  SimulationOptions o;
+  o.ball_mass = 1e-6;
+  o.ball_radius = 0.01;
+  o.time_cap = 0.01;
+  const SimulationResult bare = simulate_throw(m, pendulum_limits(0, 0), hold(0.0, 2), o);
+  const SimulationResult geared = simulate_throw(m, pendulum_limits(2e-5, 100), hold(0.0, 2), o);
+  const double w = 2 * M_PI * o.bandwidth_hz, I = 2.0 * 0.25 + 0.001;
+  EXPECT_NEAR(bare.kp[0], I * w * w, 1e-3 * I * w * w);
+  EXPECT_NEAR(geared.kp[0], (I + 0.2) * w * w, 1e-3 * (I + 0.2) * w * w);
+  EXPECT_NEAR(geared.kd[0] / bare.kd[0], (I + 0.2) / I, 1e-3);
+}
+
+// RSR through the shoulder's gimbal pose (RSR = -pi/2: the RSP and RSY axes align, the
+// mode RSP = -RSY moves almost nothing) with the arm commanded faster than its limits
+// (ramps like the paper preset's stop phase: RSP 12.7 rad/s against 6.48, RSR 10.5
+// against 9.42). Issue #12: the explicit servo chattered there at +-30,000 rad/s^2.
+CommandTrajectory gimbal_swing(const Model& m) {
+  CommandTrajectory tr;
+  tr.T_r = 0.01;
+  tr.joint_names = {"RSP", "RSR", "RSY", "REP", "RWY", "RWP", "RWR"};
+  auto ramp = [](double a, double b, int k0, int n, int k) {
+    return a + (b - a) * std::clamp(static_cast<double>(k - k0) / n, 0.0, 1.0);
+  };
+  for (int k = 0; k < 60; ++k) {
+    VecX q(7);
+    q << ramp(0.6, 2.5, 10, 15, k), ramp(-0.9, -3.0, 10, 20, k), ramp(-0.4, -1.3, 10, 15, k),
+        ramp(-1.5, 0.2, 10, 15, k), -1.66, -0.08, -0.3;
+    tr.q.push_back(q);
+  }
+  tr.q_rest = m.zero_configuration();
+  return tr;
+}
+
+// What joint j's own torque limit gives its own inertia after the step from (q, qd):
+// (tau_max_j + |h_j(q, qd)|) / M_jj(q), h the bias (Coriolis, centrifugal, gravity), ball
+// in the hand; the other joints held by their servos. (The rigorous bound through M^-1
+// is useless here: near the gimbal pose M^-1 is nearly singular, which is the point.)
+double acceleration_bound(const Model& m, const ActuatorLimits& limits, const VecX& q, const VecX& qd, int j) {
+  DynamicsOptions dyn;
+  dyn.payload = PointMass{*m.find_link("rightHandGrasp"), Vec3::Zero(), 0.0427};
+  KinematicsData kin(m);
+  const VecX h = inverse_dynamics(m, q, qd, VecX::Zero(m.nq()), dyn, kin);
+  DynamicsOptions no_g = dyn;
+  no_g.gravity = 0;
+  VecX e = VecX::Zero(m.nq());
+  e[j] = 1;
+  const double M_jj = inverse_dynamics(m, q, VecX::Zero(m.nq()), e, no_g, kin)[j];
+  return (limits.max_torque[j] + std::abs(h[j])) / M_jj;
+}
+
+// Issue #12: with the drive's velocity loop implicit, every arm joint's measured
+// acceleration stays within 2.5x that bound at every step (the neighbours' torques
+// couple in); the explicit loop with
+// the same gains (those the default rule gives away from the gimbal pose, as the paper
+// preset's long setup phase did) leaves it by an order of magnitude.
+TEST(ThrowSimulation, TorqueSaturatedJointsStayPhysicalThroughTheGimbalPose) {
+  const Model& m = test::hubo();
+  const ActuatorLimits limits = default_actuator_limits(m);
+  ASSERT_TRUE((limits.max_torque.array() > 0).all());
+  const CommandTrajectory tr = gimbal_swing(m);
+  CommandTrajectory start = tr;
+  start.q.assign(2, tr.q.front());
+  SimulationOptions o;
+  o.time_cap = 0.001;
+  const SimulationResult probe = simulate_throw(m, limits, start, o);
+  o.kp = probe.kp;
+  o.kd = probe.kd;
+  o.time_cap = 0.4;
+  double worst[2] = {0, 0};  // largest |qdd| / bound: implicit, explicit
+  for (const bool implicit : {true, false}) {
+    o.implicit_velocity_loop = implicit;
+    const SimulationResult r = simulate_throw(m, limits, tr, o);
+    ASSERT_EQ(r.status, SimulationStatus::kTimeCap) << r.message;
+    ASSERT_FALSE(r.torque_events.empty()) << "the command must drive the arm into its torque limits";
+    for (std::size_t k = 1; k < r.t.size(); ++k) {
+      VecX q = tr.q_rest, qd = VecX::Zero(m.nq());
+      for (const JointSeries& s : r.joints) {
+        q[s.q_index] = s.q[k - 1];
+        qd[s.q_index] = s.qd[k - 1];
+      }
+      for (const JointSeries& s : r.joints) {
+        const double ratio = std::abs(s.qdd[k]) / acceleration_bound(m, limits, q, qd, s.q_index);
+        if (implicit) {
+          EXPECT_LT(ratio, 2.5) << s.name << " at t = " << r.t[k] << ": " << s.qdd[k] << " rad/s^2";
+        }
+        worst[implicit ? 0 : 1] = std::max(worst[implicit ? 0 : 1], ratio);
+      }
+    }
+  }
+  std::cout << "largest |qdd| / physical bound: implicit " << worst[0] << ", explicit " << worst[1] << "\n";
+  // Measured: implicit 1.98 (RSR at the velocity step, its neighbours' torques adding to
+  // its own), explicit 15 (RSY at 57,000 rad/s^2): the chatter this test exists to catch.
+  EXPECT_GT(worst[1], 5.0);
+}
+
+// Issue #12: --ideal (unlimited actuators, inverse-dynamics feedforward) on the ramps
+// above (velocity steps of up to 12.7 rad/s within a tick, the step entry's style)
+// through the gimbal pose: no divergence (the paper preset reached RSY > 500 rad/s),
+// every joint within 1.5x the fastest commanded chord speed, tracking within 50 mrad.
+TEST(ThrowSimulation, IdealWithFeedforwardDoesNotDiverge) {
+  const Model& m = test::hubo();
+  const CommandTrajectory tr = gimbal_swing(m);
+  double v_cmd = 0;
+  for (std::size_t k = 1; k < tr.q.size(); ++k) v_cmd = std::max(v_cmd, (tr.q[k] - tr.q[k - 1]).cwiseAbs().maxCoeff() / tr.T_r);
+  for (const Interpolation in : {Interpolation::kLinear, Interpolation::kCubic}) {
+    SimulationOptions o;
+    o.ideal = true;
+    o.feedforward = Feedforward::kInverseDynamics;
+    o.interpolation = in;
+    const SimulationResult r = simulate_throw(m, default_actuator_limits(m), tr, o);
+    ASSERT_EQ(r.status, SimulationStatus::kTimeCap) << to_string(in) << ": " << r.message;
+    double v = 0, e = 0;
+    for (const JointSeries& s : r.joints)
+      for (std::size_t k = 0; k < s.qd.size(); ++k) {
+        v = std::max(v, std::abs(s.qd[k]));
+        e = std::max(e, std::abs(s.q[k] - s.q_cmd[k]));
+      }
+    EXPECT_LT(v, 1.5 * v_cmd) << to_string(in);
+    // Measured 14 mrad (linear), 21 mrad (cubic): the near-singular mode at the gimbal
+    // pose turns the feedforward's small model mismatch (float Bullet, the ball as a
+    // point mass) into some error; a diverging loop is off by radians.
+    EXPECT_LT(e, 0.05) << to_string(in);
+  }
+}
+
+// Issue #12: the shutdown rule in the loop. A 10 N m threshold held 20 ms on RSP, which
+// the reversal demands far longer: RSP is switched off once, its motor torque is zero
+// from then on, the JSON lists it; without the rule the same run has none.
+TEST(ThrowSimulation, OvertorqueShutdownSwitchesTheJointOff) {
+  const Model& m = test::hubo();
+  ActuatorLimits limits = default_actuator_limits(m);
+  const int rsp = *m.find_q("RSP");
+  limits.shutdown_torque = VecX::Zero(m.nq());
+  limits.shutdown_torque[rsp] = 10.0;
+  limits.shutdown_window_s = 0.02;
+  const CommandTrajectory tr = rsp_reversal(m);
+  SimulationOptions o;
+  const SimulationResult r = simulate_throw(m, limits, tr, o);
+  ASSERT_EQ(r.shutdowns.size(), 1u);
+  const Shutdown& sd = r.shutdowns[0];
+  EXPECT_EQ(sd.joint, "RSP");
+  const JointSeries& s = r.joints[static_cast<std::size_t>(rsp)];
+  std::size_t above = 0;
+  for (std::size_t k = 0; k < r.t.size(); ++k) {
+    if (r.t[k] >= sd.t - 1e-12) {
+      EXPECT_EQ(s.tau[k], 0.0) << "t " << r.t[k];
+    } else if (std::abs(s.tau_demand[k]) > 10.0) {
+      ++above;
+    } else {
+      above = 0;
+    }
+  }
+  // The samples just before the trip were above the threshold for the whole window.
+  EXPECT_GE(above, 20u);
+  EXPECT_NE(to_json(r).find("\"shutdowns\""), std::string::npos);
+  o.shutdown = false;
+  EXPECT_TRUE(simulate_throw(m, limits, tr, o).shutdowns.empty());
+  o.shutdown = true;
+  o.ideal = true;
+  EXPECT_TRUE(simulate_throw(m, limits, tr, o).shutdowns.empty());
+}
+
+// Issue #12: the landing on the target's own plane. A target 0.5 m above the floor is
+// crossed in flight (before the floor contact), where the drag-free ballistics from the
+// achieved release put it; a floor target (below the centre's touch-down height) is
+// reached by continuing the contact arc.
+TEST(ThrowSimulation, LandingOnTheTargetPlane) {
+  const Model& m = test::hubo();
+  CommandTrajectory tr = rsp_swing(m, 0.3, -1.2, 0.3);
+  SimulationOptions o;
+  o.ideal = true;
+  o.record_every = 0;
+  tr.target_W = Vec3(1.0, -0.2, kFloor + 0.5);
+  const SimulationResult r = simulate_throw(m, default_actuator_limits(m), tr, o);
+  ASSERT_EQ(r.status, SimulationStatus::kLanded);
+  ASSERT_TRUE(r.target_plane_crossed);
+  EXPECT_FALSE(r.target_plane_extrapolated);
+  EXPECT_LT(r.t_target_plane, r.t_landing);
+  const Vec3 expect = sim_ballistic(r.release_p_W, r.release_v_W, tr.target_W.z());
+  EXPECT_LT(horizontal(r.target_plane_p_W, expect), 1e-3);
+  EXPECT_NEAR(r.target_plane_error, horizontal(r.target_plane_p_W, tr.target_W), 1e-12);
+  tr.target_W = Vec3(1.0, -0.2, kFloor);
+  const SimulationResult f = simulate_throw(m, default_actuator_limits(m), tr, o);
+  ASSERT_TRUE(f.target_plane_crossed);
+  EXPECT_TRUE(f.target_plane_extrapolated);
+  EXPECT_GT(f.t_target_plane, f.t_landing);
+  EXPECT_LT(horizontal(f.target_plane_p_W, sim_ballistic(f.release_p_W, f.release_v_W, kFloor)), 1e-3);
+  // Floor contact still ends the flight, and both are reported.
+  EXPECT_NEAR(f.landing_p_W.z(), kFloor + o.ball_radius, 1e-9);
+  EXPECT_NE(to_json(f).find("\"target_plane\""), std::string::npos);
+}
+
+// Issue #12: Monte Carlo with gain and mass jitter: deterministic for a seed whatever the
+// thread count, the perturbations move the landing, and a tight shutdown rule on RSP
+// gives a shutdown rate with RSP's count.
+TEST(ThrowSimulation, MonteCarloJitterAndShutdownRate) {
+  const Model& m = test::hubo();
+  ActuatorLimits limits = default_actuator_limits(m);
+  const int rsp = *m.find_q("RSP");
+  limits.shutdown_torque = VecX::Zero(m.nq());
+  limits.shutdown_window_s = 0.02;
+  const CommandTrajectory tr = rsp_swing(m, 0.3, -1.2, 0.3);
+  // The nominal run's largest RSP demand held over the window sets the threshold: some
+  // perturbed runs stay below it, others do not.
+  SimulationOptions o;
+  const SimulationResult nominal = simulate_throw(m, limits, tr, o);
+  const std::vector<double>& d = nominal.joints[static_cast<std::size_t>(rsp)].tau_demand;
+  double held_peak = 0;
+  for (std::size_t k = 20; k < d.size(); ++k) {
+    double lo = 1e9;
+    for (std::size_t i = k - 20; i <= k; ++i) lo = std::min(lo, std::abs(d[i]));
+    held_peak = std::max(held_peak, lo);
+  }
+  ASSERT_GT(held_peak, 1.0);
+  limits.shutdown_torque[rsp] = held_peak;
+  MonteCarloOptions mc;
+  mc.runs = 12;
+  mc.seed = 5;
+  mc.release_jitter_s = 0;
+  mc.tracking_noise_rad = 0;
+  mc.gain_jitter = 0.2;
+  mc.mass_jitter = 0.1;
+  mc.threads = 1;
+  const MonteCarloResult a = simulate_monte_carlo(m, limits, tr, o, mc);
+  mc.threads = 3;
+  const MonteCarloResult b = simulate_monte_carlo(m, limits, tr, o, mc);
+  ASSERT_EQ(a.runs.size(), 12u);
+  for (std::size_t i = 0; i < a.runs.size(); ++i) {
+    EXPECT_EQ(a.runs[i].landing_p_W, b.runs[i].landing_p_W);
+    EXPECT_EQ(a.runs[i].shutdowns.size(), b.runs[i].shutdowns.size());
+  }
+  EXPECT_GT(a.std_x + a.std_y, 1e-3);  // gains and masses alone scatter the landing
+  EXPECT_GT(a.runs_with_shutdown, 0);
+  EXPECT_LT(a.runs_with_shutdown, 12);
+  EXPECT_DOUBLE_EQ(a.shutdown_rate, a.runs_with_shutdown / 12.0);
+  ASSERT_EQ(a.shutdown_counts.size(), 1u);
+  EXPECT_EQ(a.shutdown_counts[0].joint, "RSP");
+  EXPECT_EQ(a.shutdown_counts[0].runs, a.runs_with_shutdown);
+  const std::string json = to_json(a);
+  EXPECT_NE(json.find("\"shutdown_rate\""), std::string::npos);
+  EXPECT_NE(json.find("\"shutdown_counts\""), std::string::npos);
+  // Jitter only in the masses still moves the landing (a different model per run).
+  mc.gain_jitter = 0;
+  const MonteCarloResult masses = simulate_monte_carlo(m, limits, tr, o, mc);
+  EXPECT_GT(masses.std_x + masses.std_y, 1e-4);
+  mc.mass_jitter = -1;
+  EXPECT_THROW(simulate_monte_carlo(m, limits, tr, o, mc), InputError);
 }
 
 }  // namespace

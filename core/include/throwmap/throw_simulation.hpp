@@ -1,9 +1,10 @@
 // Throw simulation in Bullet physics (issue #5): the robot as a fixed-base btMultiBody
 // built from the same Model (links, joints, inertias), standing with its soles on a ground
-// plane, position-controlled like the real robot (commands every T_r, a PD joint servo at
-// the internal step with the actuators' torque and velocity limits), holding the ball in
-// the hand until the release tick, then the ball's free flight (gravity, optional
-// quadratic drag) to its first contact with the ground.
+// plane, position-controlled like the real robot (commands every T_r, a cascaded
+// position -> velocity joint servo at the internal step with the actuators' peak torque
+// and no-load speed, the rotors' reflected inertia and the over-torque shutdown rule),
+// holding the ball in the hand until the release tick, then the ball's free flight
+// (gravity, optional quadratic drag) to its first contact with the ground.
 //
 // Frames: W = the model's root frame (the Hubo Torso: +x forward, +z up, the floor at
 // z = -1.074453). Bullet is single precision (float) in the Debian build; everything
@@ -18,6 +19,7 @@
 
 #include "throwmap/actuator_limits.hpp"
 #include "throwmap/model.hpp"
+#include "throwmap/overtorque_monitor.hpp"
 
 namespace throwmap {
 
@@ -40,9 +42,13 @@ struct CommandTrajectory {
 enum class Interpolation {
   kZeroOrderHold,  // q_c(t) = q_k on [k T_r, (k+1) T_r), velocity reference 0
   kLinear,         // q_c linear from q_k to q_{k+1}: reaches each command at its tick
+  // q_c the Catmull-Rom cubic through the ticks (velocity at tick k the central
+  // difference (q_{k+1} - q_{k-1}) / 2 T_r): C1, so computed torque sees a bounded
+  // acceleration; the reference --ideal uses by default.
+  kCubic,
 };
 const char* to_string(Interpolation v);
-Interpolation interpolation_from_string(const std::string& s);  // "zoh" | "linear"; InputError
+Interpolation interpolation_from_string(const std::string& s);  // "zoh" | "linear" | "cubic"; InputError
 
 enum class Feedforward {
   kNone,             // pure PD position servo (the real Hubo)
@@ -57,8 +63,9 @@ struct SimulationOptions {
   Interpolation interpolation = Interpolation::kLinear;
   // Gains. Default: each joint a critically damped second-order servo of natural
   // frequency w = 2 pi bandwidth_hz on the inertia I_j it moves when every other joint
-  // is free, I_j = 1 / (M^-1)_jj of the joint-space mass matrix M
-  // (ball in the hand), minimised over 16 commands spread over the trajectory:
+  // is free, I_j = 1 / ((M + A)^-1)_jj of the joint-space mass matrix M plus the
+  // armature A = diag(J_rotor N^2) (ball in the hand and, for a run that releases,
+  // without it), minimised over 16 commands spread over the trajectory:
   // kp = I_j w^2, kd = 2 zeta I_j w. The servo is explicit (torques from the state at
   // the start of each step), so gains far above these are unstable at dt = 1 ms.
   // kp / kd, when sized model.nq(), override per joint (q order).
@@ -67,9 +74,25 @@ struct SimulationOptions {
   VecX kp;  // [N m / rad]
   VecX kd;  // [N m s / rad]
   Feedforward feedforward = Feedforward::kNone;
-  // false: the actuator limits clamp torque and velocity (0 = unknown = unlimited).
-  // true ("ideal"): unlimited torque and velocity.
+  // false: the actuator limits clamp torque and velocity (0 = unknown = unlimited) and
+  // the over-torque shutdown rule applies. true ("ideal"): unlimited torque and
+  // velocity, no shutdown (the armature, a mass property, stays).
   bool ideal = false;
+  // The reflected rotor inertia J_rotor N^2 of ActuatorLimits::armature() (0 = unknown =
+  // none) in the dynamics, the feedforward and the default gains; false leaves it out.
+  bool armature = true;
+  // Refresh the mass matrix of the actuator solve every this many internal steps (and
+  // whenever the hand's load changes); 1 = every step (exact), 0 = once per command
+  // period T_r.
+  int mass_matrix_every = 1;
+  // The over-torque shutdown rule of ActuatorLimits (shutdown_torque, shutdown_window_s);
+  // false: over-torque is reported as torque events only.
+  bool shutdown = true;
+  // The drive's velocity loop acts on the velocity the joint reaches over the step
+  // (linearly implicit; see docs/simulation.md): stable at any gain and near singular
+  // poses. false: the torque from the state at the step start (explicit), as a sampled
+  // loop on a rigid model would; unstable where dt kd exceeds twice a mode's inertia.
+  bool implicit_velocity_loop = true;
   // The ball: a racquetball (57 mm, 42.7 g), hollow: I = 2/3 m r^2.
   double ball_radius = 0.0285;
   double ball_mass = 0.0427;
@@ -137,12 +160,24 @@ struct SimulationResult {
   Vec3 landing_p_W = Vec3::Zero();  // ball centre at first contact (z = floor + radius)
   Vec3 target_W = Vec3::Zero();
   double landing_error = 0.0;       // horizontal |landing - target| [m]
+  // Where the ball centre crosses the target's height on the way down (the target's own
+  // plane), when a target was given: from the flight, or (extrapolated = true) by
+  // continuing the contact step's arc when the floor contact comes first (a target on
+  // the floor lies 1 ball radius below the touch-down height of the centre).
+  bool target_plane_crossed = false;
+  bool target_plane_extrapolated = false;
+  double t_target_plane = 0.0;
+  Vec3 target_plane_p_W = Vec3::Zero();
+  double target_plane_error = 0.0;  // horizontal |crossing - target| [m]
   // Drag-free ballistics from the achieved / the planned release state, to the same height.
   Vec3 ballistic_landing_achieved_W = Vec3::Zero();
   Vec3 ballistic_landing_planned_W = Vec3::Zero();
 
   std::vector<LimitEvent> torque_events;
   std::vector<LimitEvent> velocity_events;
+  // Joints the over-torque rule switched off, in time order (zero motor torque after t).
+  std::vector<Shutdown> shutdowns;
+  VecX armature;  // the reflected rotor inertia used per joint (q order) [kg m^2]
 
   // Time series (every record_every steps).
   std::vector<double> t;
@@ -195,6 +230,13 @@ struct MonteCarloOptions {
   std::uint64_t seed = 1;
   double release_jitter_s = 0.002;    // std dev of the release time [s]
   double tracking_noise_rad = 0.002;  // std dev of each command of each commanded joint [rad]
+  // Servo gains: kp and kd of every joint each scaled by exp(gain_jitter N(0, 1)) (a
+  // lognormal factor; 0.1 = about +-10 %), around the nominal run's gains.
+  double gain_jitter = 0.1;
+  // Link masses: the mass and the rotational inertia of every link scaled by one
+  // exp(mass_jitter N(0, 1)) factor per link (centre of mass kept), on a copy of the
+  // model the Bullet world is built from; the controller keeps the nominal gains.
+  double mass_jitter = 0.05;
   int threads = 0;                    // 0 = hardware concurrency
 };
 
@@ -204,11 +246,22 @@ struct MonteCarloRun {
   Vec3 landing_p_W = Vec3::Zero();
   double landing_error = 0.0;
   int torque_events = 0;
+  bool target_plane_crossed = false;
+  double target_plane_error = 0.0;  // [m]
+  std::vector<Shutdown> shutdowns;
+};
+
+struct JointCount {
+  std::string joint;
+  int q_index = -1;
+  int runs = 0;
 };
 
 // Run i draws its noise from SampleRng(seed, i): release delay ~ N(0, jitter), then, per
-// tick and commanded joint in order, N(0, tracking noise). Results are in run order and
-// independent of the thread count.
+// tick and commanded joint in order, N(0, tracking noise) (when > 0), then per joint in q
+// order the kp and the kd factor (when gain_jitter > 0), then per link in model order the
+// mass factor (when mass_jitter > 0). Results are in run order and independent of the
+// thread count.
 struct MonteCarloResult {
   std::vector<MonteCarloRun> runs;
   int landed = 0;
@@ -217,6 +270,14 @@ struct MonteCarloResult {
   double mean_error = 0.0, rms_error = 0.0, max_error = 0.0, median_error = 0.0;  // to the target
   double cep50 = 0.0;  // median distance from the mean landing point [m]
   int runs_with_torque_events = 0;
+  // Runs in which the over-torque rule switched off any joint / runs; per joint, the runs
+  // in which it was switched off (joints that never were are left out), in q order.
+  int runs_with_shutdown = 0;
+  double shutdown_rate = 0.0;
+  std::vector<JointCount> shutdown_counts;
+  // Target-plane landing error over the runs that crossed it (see SimulationResult).
+  int target_plane_crossed = 0;
+  double median_target_plane_error = 0.0, max_target_plane_error = 0.0;
   double wall_seconds = 0.0;
 };
 
