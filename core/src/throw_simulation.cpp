@@ -167,7 +167,8 @@ SimulationResult simulate_throw(const Model& model, const ActuatorLimits& limits
 
   sim::BulletWorld world(&model, cmd.grasp_link, sim::ball_parameters(options), options.gravity, options.floor_z);
   sim::Mechanics mech(model, cmd.grasp_link, options, armature);
-  sim::ActuatorDynamics act(model, armature, cmd.grasp_link, options.ball_mass, options.gravity);
+  sim::ActuatorDynamics act(model, armature, cmd.grasp_link, options.ball_mass,
+                            2.0 / 3.0 * options.ball_mass * options.ball_radius * options.ball_radius, options.gravity);
   const bool need_M = options.implicit_velocity_loop || act.armature_active();
   R.robot_mass = model.total_mass();
   const Vec3 g_W(0, 0, -options.gravity);

@@ -26,26 +26,82 @@ VecX run_armature(const Model& model, const ActuatorLimits& limits, const Simula
   return A;
 }
 
-Eigen::MatrixXd mass_matrix(const Model& model, const VecX& q, int grasp, double m_ball) {
-  DynamicsOptions dyn;
-  dyn.gravity = 0.0;
-  if (grasp >= 0) dyn.payload = PointMass{grasp, Vec3::Zero(), m_ball};
+Eigen::MatrixXd mass_matrix(const Model& model, const VecX& q, int grasp, double m_ball, double I_ball) {
   KinematicsData kin(model);
-  const int n = model.nq();
-  Eigen::MatrixXd M(n, n);
-  const VecX zero = VecX::Zero(n);
-  for (int j = 0; j < n; ++j) {
-    VecX e = zero;
-    e[j] = 1.0;
-    M.col(j) = inverse_dynamics(model, q, zero, e, dyn, kin);
+  return mass_matrix(model, q, grasp, m_ball, I_ball, kin);
+}
+
+// The composite-rigid-body algorithm (Walker & Orin 1982) in world-frame vectors: a unit
+// speed of joint j moves the subtree below it rigidly; its momentum, projected on the
+// axis of j or of any joint i above it, is M_ij. O(n depth) against the n inverse
+// dynamics passes of the column method: the simulator needs M every step.
+Eigen::MatrixXd mass_matrix(const Model& model, const VecX& q, int grasp, double m_ball, double I_ball,
+                            KinematicsData& kin) {
+  forward_kinematics(model, q, kin);
+  const std::size_t n_links = model.links.size();
+  // Subtree sums per link: mass, first moment, inertia about the world origin.
+  std::vector<double> m(n_links, 0.0);
+  std::vector<Vec3> mc(n_links, Vec3::Zero());
+  std::vector<Mat3> J(n_links, Mat3::Zero());
+  auto add_body = [&](std::size_t l, double mass, const Vec3& c, const Mat3& I_c) {
+    m[l] += mass;
+    mc[l] += mass * c;
+    J[l] += I_c + mass * (c.squaredNorm() * Mat3::Identity() - c * c.transpose());
+  };
+  for (std::size_t l = 0; l < n_links; ++l) {
+    const Inertial& in = model.links[l].inertial;
+    const Iso3& X = kin.X_WL[l];
+    if (in.mass > 0) add_body(l, in.mass, X * in.p_LCom, X.linear() * in.I_Com * X.linear().transpose());
+    if (grasp >= 0 && static_cast<std::size_t>(grasp) == l && m_ball > 0)
+      add_body(l, m_ball, X.translation(), I_ball * Mat3::Identity());
   }
-  return 0.5 * (M + M.transpose());
+  // Children follow their parents: accumulate from the leaves up.
+  for (std::size_t l = n_links; l-- > 1;) {
+    const auto p = static_cast<std::size_t>(model.links[l].parent_link);
+    m[p] += m[l];
+    mc[p] += mc[l];
+    J[p] += J[l];
+  }
+  const int n = model.nq();
+  Eigen::MatrixXd M = Eigen::MatrixXd::Zero(n, n);
+  for (int qj = 0; qj < n; ++qj) {
+    const Joint& Jj = model.q_joint(qj);
+    const auto l = static_cast<std::size_t>(Jj.child_link);
+    if (m[l] <= 0) continue;
+    const Vec3 C = mc[l] / m[l];
+    const Mat3 Ic = J[l] - m[l] * (C.squaredNorm() * Mat3::Identity() - C * C.transpose());
+    const Vec3 a_j = kin.X_WL[l].linear() * Jj.axis.normalized();
+    const Vec3 o_j = kin.X_WL[l].translation();
+    // Momentum of the subtree for a unit speed of joint j: linear P, angular L_C about C.
+    Vec3 P, L_C;
+    if (Jj.type == JointType::kPrismatic) {
+      P = m[l] * a_j;
+      L_C.setZero();
+    } else {
+      P = m[l] * a_j.cross(C - o_j);
+      L_C = Ic * a_j;
+    }
+    // Joint j itself, then every movable joint above it.
+    for (int link = static_cast<int>(l); link > 0;) {
+      const Joint& Ji = model.joints[static_cast<std::size_t>(model.links[static_cast<std::size_t>(link)].parent_joint)];
+      if (Ji.q_index >= 0) {
+        const Iso3& X_i = kin.X_WL[static_cast<std::size_t>(Ji.child_link)];
+        const Vec3 a_i = X_i.linear() * Ji.axis.normalized();
+        const double v = Ji.type == JointType::kPrismatic ? a_i.dot(P)
+                                                           : a_i.dot(L_C + (C - X_i.translation()).cross(P));
+        M(Ji.q_index, qj) = v;
+        M(qj, Ji.q_index) = v;
+      }
+      link = Ji.parent_link;
+    }
+  }
+  return M;
 }
 
 ActuatorDynamics::ActuatorDynamics(const Model& model, const VecX& armature, int grasp, double m_ball,
-                                   double gravity)
+                                   double I_ball, double gravity)
     : model_(model), A_(armature.size() == model.nq() ? armature : VecX(VecX::Zero(model.nq()))), grasp_(grasp),
-      m_ball_(m_ball), kin_(model) {
+      m_ball_(m_ball), I_ball_(I_ball), kin_(model) {
   if (!A_.allFinite()) A_.setZero();
   A_ = A_.cwiseMax(0.0);
   active_ = (A_.array() > 0.0).any();
@@ -53,7 +109,7 @@ ActuatorDynamics::ActuatorDynamics(const Model& model, const VecX& armature, int
 }
 
 void ActuatorDynamics::refresh(const VecX& q, bool held) {
-  M_ = mass_matrix(model_, q, held ? grasp_ : -1, m_ball_);
+  M_ = mass_matrix(model_, q, held ? grasp_ : -1, m_ball_, I_ball_, kin_);
   M_.diagonal() += A_;
   have_M_ = true;
 }

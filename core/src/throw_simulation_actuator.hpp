@@ -38,9 +38,13 @@ namespace throwmap::sim {
 // the limits are for this model and options.armature is set (0 = unknown = none).
 VecX run_armature(const Model& model, const ActuatorLimits& limits, const SimulationOptions& o);
 
-// Joint-space mass matrix at q, ball (point mass m_ball at the grasp link origin) in the
-// hand when grasp >= 0: columns of the inverse dynamics without gravity.
-Eigen::MatrixXd mass_matrix(const Model& model, const VecX& q, int grasp, double m_ball);
+// Joint-space mass matrix at q, the ball (mass m_ball at the grasp link origin, isotropic
+// rotational inertia I_ball, as Bullet's held-ball link) in the hand when grasp >= 0
+// (composite rigid bodies; with I_ball = 0 equal to the columns of the inverse dynamics
+// without gravity, which a test checks). `kin` is scratch.
+Eigen::MatrixXd mass_matrix(const Model& model, const VecX& q, int grasp, double m_ball, double I_ball = 0.0);
+Eigen::MatrixXd mass_matrix(const Model& model, const VecX& q, int grasp, double m_ball, double I_ball,
+                            KinematicsData& kin);
 
 // One step's servo inputs per joint (q order).
 struct DriveInput {
@@ -60,7 +64,9 @@ struct DriveOutput {
 
 class ActuatorDynamics {
  public:
-  ActuatorDynamics(const Model& model, const VecX& armature, int grasp, double m_ball, double gravity);
+  // I_ball: the held ball's isotropic rotational inertia (its gyroscopic term is zero,
+  // so the bias needs only the point mass).
+  ActuatorDynamics(const Model& model, const VecX& armature, int grasp, double m_ball, double I_ball, double gravity);
   bool armature_active() const { return active_; }
   const VecX& armature() const { return A_; }
   // M(q) (+ the ball when held), kept until the next refresh.
@@ -78,7 +84,7 @@ class ActuatorDynamics {
   VecX A_;
   bool active_ = false;
   int grasp_ = -1;
-  double m_ball_ = 0.0;
+  double m_ball_ = 0.0, I_ball_ = 0.0;
   DynamicsOptions dyn_;
   KinematicsData kin_;
   Eigen::MatrixXd M_;

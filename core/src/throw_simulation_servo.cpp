@@ -19,8 +19,8 @@ std::size_t uz(int i) { return static_cast<std::size_t>(i); }
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // 1 / ((M + A)^-1)_jj at q: the inertia joint j moves when every other joint is free.
-VecX free_inertia(const Model& model, const VecX& q, int grasp, double m_ball, const VecX& armature) {
-  Eigen::MatrixXd M = mass_matrix(model, q, grasp, m_ball);
+VecX free_inertia(const Model& model, const VecX& q, int grasp, double m_ball, double I_ball, const VecX& armature) {
+  Eigen::MatrixXd M = mass_matrix(model, q, grasp, m_ball, I_ball);
   M.diagonal() += armature;
   return M.ldlt().solve(Eigen::MatrixXd::Identity(model.nq(), model.nq())).diagonal().cwiseInverse();
 }
@@ -56,6 +56,7 @@ Gains make_gains(const Model& model, const Commands& c, const SimulationOptions&
   // and leg modes reach 4-6x the bandwidth and the explicit damping term blows up at
   // 1 kHz.
   VecX I;
+  const double I_ball = 2.0 / 3.0 * o.ball_mass * o.ball_radius * o.ball_radius;
   if (!given_kp || !given_kd) {
     constexpr int kGainPoses = 16;
     const int K = static_cast<int>(c.Q.size());
@@ -64,10 +65,10 @@ Gains make_gains(const Model& model, const Commands& c, const SimulationOptions&
     for (int i = 0; i < S; ++i) {
       const int k = S == 1 ? 0 : static_cast<int>(std::lround(static_cast<double>(i) * (K - 1) / (S - 1)));
       if (!c.Q[uz(k)].allFinite()) continue;
-      I = I.cwiseMin(free_inertia(model, c.Q[uz(k)], c.grasp_link, o.ball_mass, A));
-      if (c.release_index >= 0) I = I.cwiseMin(free_inertia(model, c.Q[uz(k)], -1, 0.0, A));
+      I = I.cwiseMin(free_inertia(model, c.Q[uz(k)], c.grasp_link, o.ball_mass, I_ball, A));
+      if (c.release_index >= 0) I = I.cwiseMin(free_inertia(model, c.Q[uz(k)], -1, 0.0, 0.0, A));
     }
-    if (!I.allFinite()) I = free_inertia(model, model.zero_configuration(), c.grasp_link, o.ball_mass, A);
+    if (!I.allFinite()) I = free_inertia(model, model.zero_configuration(), c.grasp_link, o.ball_mass, I_ball, A);
     I = I.cwiseMax(kTinyInertia);
   }
   const double w = 2.0 * M_PI * o.bandwidth_hz;
