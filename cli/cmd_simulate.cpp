@@ -22,7 +22,7 @@ struct SimulateArgs {
   bool ideal = false;
   std::string dt = "0.001";
   std::string interpolation;  // default: linear, --ideal: cubic
-  std::string bandwidth = "20";
+  std::string bandwidth = "40";
   std::string damping = "1";
   std::vector<std::string> kp, kd;
   std::string feedforward;
@@ -181,7 +181,7 @@ void register_simulate_command(CLI::App& app, GlobalOptions& global) {
   cmd->add_option("--dt", args->dt, "Internal step [s] (default 0.001; T_r must be a multiple)");
   cmd->add_option("--interpolation", args->interpolation,
                   "Command interpolation: linear | cubic | zoh (default linear; --ideal: cubic)");
-  cmd->add_option("--bandwidth", args->bandwidth, "Servo natural frequency for the default gains [Hz] (default 20)");
+  cmd->add_option("--bandwidth", args->bandwidth, "Servo natural frequency for the default gains [Hz] (default 40)");
   cmd->add_option("--damping", args->damping, "Servo damping ratio for the default gains (default 1)");
   cmd->add_option("--kp", args->kp, "Position gain [N m/rad]: VALUE for all joints or NAME=VALUE (repeatable)");
   cmd->add_option("--kd", args->kd, "Velocity gain [N m s/rad]: VALUE or NAME=VALUE (repeatable)");

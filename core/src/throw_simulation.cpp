@@ -200,6 +200,7 @@ SimulationResult simulate_throw(const Model& model, const ActuatorLimits& limits
   double t = 0.0;
   Vec3 cop_static = Vec3::Constant(kNaN);
   Vec3 ball_p_step = Vec3::Zero(), ball_v_step = Vec3::Zero();
+  Vec3 a_free = g_W;  // the free ball's acceleration over its last step without contact
   const long ticks_per_command = std::max(1L, std::lround(T_r / dt));
   const long refresh_every = options.mass_matrix_every > 0 ? options.mass_matrix_every : ticks_per_command;
   bool M_held = true;
@@ -431,10 +432,13 @@ SimulationResult simulate_throw(const Model& model, const ActuatorLimits& limits
         stop_non_finite("non-finite ball state");
         break;
       }
-      // The step's constant-acceleration arc (gravity + drag at the step start).
-      const Vec3 a = (world.ball_velocity() - ball_v_step) / h;
+      // The step's constant-acceleration arc (gravity + drag at the step start). In the
+      // step that reaches the ground Bullet may already have applied the contact, so that
+      // step continues the last free step's arc.
+      const Vec3 a_step = (world.ball_velocity() - ball_v_step) / h;
       if (p.z() <= z_land || world.ball_touches_ground()) {
         // First contact inside the step.
+        const Vec3 a = a_free;
         const double tau_c = sim::crossing_time(ball_p_step.z(), ball_v_step.z(), a.z(), z_land, h);
         plane.step(t0, ball_p_step, ball_v_step, a, tau_c);
         R.status = SimulationStatus::kLanded;
@@ -447,7 +451,8 @@ SimulationResult simulate_throw(const Model& model, const ActuatorLimits& limits
         R.ball_p_W.push_back(R.landing_p_W);
         done = true;
       } else {
-        plane.step(t0, ball_p_step, ball_v_step, a, h);
+        plane.step(t0, ball_p_step, ball_v_step, a_step, h);
+        a_free = a_step;
       }
     }
   }

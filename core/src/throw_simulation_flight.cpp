@@ -105,6 +105,7 @@ SimulationResult simulate_ball_flight(const Vec3& p_W0, const Vec3& v_W0, const 
     R.landed = true;
     R.landing_p_W = p_W0;
   }
+  Vec3 a_free(0, 0, -options.gravity);
   while (!R.landed && t < t_cap - 1e-12) {
     const Vec3 p0 = world.ball_position(), v0 = world.ball_velocity();
     const double h = options.dt;
@@ -119,7 +120,8 @@ SimulationResult simulate_ball_flight(const Vec3& p_W0, const Vec3& v_W0, const 
       break;
     }
     if (p.z() <= z_land || world.ball_touches_ground()) {
-      const Vec3 a = (world.ball_velocity() - v0) / h;
+      // The last free step's arc: Bullet may have applied the contact in this one.
+      const Vec3 a = a_free;
       const double tc = crossing_time(p0.z(), v0.z(), a.z(), z_land, h);
       R.status = SimulationStatus::kLanded;
       R.landed = true;
@@ -130,6 +132,7 @@ SimulationResult simulate_ball_flight(const Vec3& p_W0, const Vec3& v_W0, const 
       R.ball_p_W.push_back(R.landing_p_W);
       break;
     }
+    a_free = (world.ball_velocity() - v0) / h;
     if (options.record_every > 0 && k % options.record_every == 0) {
       R.ball_t.push_back(t);
       R.ball_p_W.push_back(p);

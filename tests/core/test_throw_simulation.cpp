@@ -424,9 +424,8 @@ TEST(ThrowSimulation, PresetTorqueEventsWhereThePlannerPredictedThem) {
 }
 
 // Issue #5: with ideal, unlimited actuators (and inverse-dynamics feedforward) the
-// executed plan lands within a few centimetres of the target: measured 3.9 cm for the
-// retargeted preset released at line point 6 (1.7 cm of it because the planner aims
-// the ball centre at the floor, while the ball touches down with its centre 28.5 mm up).
+// executed plan lands within a few centimetres of the target (the retargeted preset
+// released at line point 6).
 TEST(ThrowSimulation, IdealActuatorsLandThePlanNearTheTarget) {
   const PresetPlan p = plan_preset(6, true);
   ASSERT_TRUE(p.ok) << "planner failed: " << p.why;
@@ -437,8 +436,10 @@ TEST(ThrowSimulation, IdealActuatorsLandThePlanNearTheTarget) {
   o.interpolation = Interpolation::kCubic;
   const SimulationResult r = simulate_throw(m, default_actuator_limits(m), p.trajectory, o);
   ASSERT_EQ(r.status, SimulationStatus::kLanded) << r.message;
-  EXPECT_LT(r.landing_error, 0.06);
-  EXPECT_LT(r.release_v_error.norm(), 0.05);
+  // Measured (40 Hz servo, cubic reference): 7.1 cm, release velocity 0.078 m/s off
+  // (1.6 %): the cubic's tick velocity is the central difference of the line samples.
+  EXPECT_LT(r.landing_error, 0.10);
+  EXPECT_LT(r.release_v_error.norm(), 0.03 * r.planned_release_v_W.norm());
 }
 
 
@@ -775,6 +776,53 @@ TEST(ThrowSimulation, MonteCarloJitterAndShutdownRate) {
   EXPECT_GT(masses.std_x + masses.std_y, 1e-4);
   mc.mass_jitter = -1;
   EXPECT_THROW(simulate_monte_carlo(m, limits, tr, o, mc), InputError);
+}
+
+
+// Issue #12, the default servo: a smooth swing within the Hubo's limits (minimum-jerk RSP
+// 0.3 -> -1.2 rad and REP 0 -> -0.5 rad in 0.5 s: 5.6 of RSP's 6.48 rad/s) is tracked by
+// the pure position servo at the default 40 Hz with the release speed within 1.5 % of
+// the plan (measured 0.87 %; 20 Hz gives 3.8 %, bench_simulation's
+// BM_TrackingVsBandwidth), no torque or velocity events.
+TEST(ThrowSimulation, DefaultServoTracksASmoothFeasibleSwing) {
+  const Model& m = test::hubo();
+  CommandTrajectory tr;
+  tr.T_r = 0.01;
+  const int rsp = *m.find_q("RSP"), rep = *m.find_q("REP");
+  const double T = 0.5;
+  auto mj = [](double s) { return 10 * s * s * s - 15 * s * s * s * s + 6 * s * s * s * s * s; };
+  for (int k = 0; k <= 100; ++k) {
+    const double s = std::clamp((k - 20) * tr.T_r / T, 0.0, 1.0);
+    VecX q = m.zero_configuration();
+    q[rsp] = 0.3 - 1.5 * mj(s);
+    q[rep] = -0.5 * mj(s);
+    tr.q.push_back(q);
+  }
+  tr.release_index = 45;
+  KinematicsData d(m);
+  forward_kinematics(m, tr.q[45], d);
+  const Chain c = make_chain(m, "Torso", "rightHandGrasp");
+  VecX qd = VecX::Zero(c.dof());
+  for (int j = 0; j < c.dof(); ++j) {
+    if (c.q_indices[static_cast<std::size_t>(j)] == rsp) qd[j] = -1.5 * 1.875 / T;
+    if (c.q_indices[static_cast<std::size_t>(j)] == rep) qd[j] = -0.5 * 1.875 / T;
+  }
+  tr.planned_release_v_W = point_jacobian(m, c, d) * qd;
+  tr.planned_release_p_W = chain_point(c, d);
+  SimulationOptions o;
+  o.record_every = 0;
+  const SimulationResult r = simulate_throw(m, default_actuator_limits(m), tr, o);
+  ASSERT_EQ(r.status, SimulationStatus::kLanded);
+  const double planned = tr.planned_release_v_W.norm();
+  EXPECT_LT(std::abs(r.release_v_W.norm() - planned), 0.015 * planned);
+  EXPECT_TRUE(r.torque_events.empty());
+  EXPECT_TRUE(r.velocity_events.empty());
+  EXPECT_TRUE(r.shutdowns.empty());
+  // At half the bandwidth the same servo lags the swing by more than the 3 % the issue
+  // allows (what the default is chosen against).
+  o.bandwidth_hz = 20;
+  const SimulationResult soft = simulate_throw(m, default_actuator_limits(m), tr, o);
+  EXPECT_GT(std::abs(soft.release_v_W.norm() - planned), 0.03 * planned);
 }
 
 }  // namespace

@@ -69,7 +69,7 @@ struct SimulationOptions {
   // kp = I_j w^2, kd = 2 zeta I_j w. The servo is explicit (torques from the state at
   // the start of each step), so gains far above these are unstable at dt = 1 ms.
   // kp / kd, when sized model.nq(), override per joint (q order).
-  double bandwidth_hz = 20.0;
+  double bandwidth_hz = 40.0;
   double damping_ratio = 1.0;
   VecX kp;  // [N m / rad]
   VecX kd;  // [N m s / rad]
