@@ -38,6 +38,7 @@ struct SimulateArgs {
   bool explicit_loop = false;
   bool no_armature = false;
   bool no_shutdown = false;
+  std::string actuators;
   bool series = false;
   std::string out;
   std::string csv;
@@ -117,7 +118,8 @@ void run(const SimulateArgs& a, const GlobalOptions& global) {
   o.drag_coefficient = number("--drag", a.drag);
   o.time_cap = number("--time-cap", a.time_cap);
   o.record_every = static_cast<int>(integer("--record-every", a.record_every));
-  const ActuatorLimits limits = default_actuator_limits(model);
+  const ActuatorLimits limits =
+      a.actuators.empty() ? default_actuator_limits(model) : load_actuator_limits(model, a.actuators);
   if (!a.kp.empty() || !a.kd.empty()) {
     // Start from the default gains, then apply the flags.
     SimulationOptions probe = o;
@@ -201,6 +203,8 @@ void register_simulate_command(CLI::App& app, GlobalOptions& global) {
                 "Servo torque from the state at the step start (diagnostic; unstable near singular poses)");
   cmd->add_flag("--no-armature", args->no_armature, "Leave the rotors' reflected inertia out");
   cmd->add_flag("--no-shutdown", args->no_shutdown, "Report over-torque as events only, never switch a joint off");
+  cmd->add_option("--actuators", args->actuators,
+                  "Actuator sidecar JSON (default: the actuators.json beside the model's URDF)");
   cmd->add_flag("--series", args->series, "Include the joint time series in the JSON too");
   cmd->add_option("--out", args->out, "Result JSON (default stdout)");
   cmd->add_option("--csv", args->csv, "Time series CSV");
