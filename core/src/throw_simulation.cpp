@@ -187,6 +187,7 @@ SimulationResult simulate_throw(const Model& model, const ActuatorLimits& limits
   drive.kd = gains.kd;
   drive.v.resize(nqi);
   drive.tau_ff = VecX::Zero(nqi);
+  VecX tau_ff = VecX::Zero(nqi);
   drive.tau_max = tau_max;
   drive.off.assign(static_cast<std::size_t>(nq), 0);
   sim::DriveOutput out;
@@ -301,16 +302,16 @@ SimulationResult simulate_throw(const Model& model, const ActuatorLimits& limits
       dyn.payload = held ? PointMass{cmd.grasp_link, Vec3::Zero(), options.ball_mass} : PointMass{};
       const bool lin = options.interpolation != Interpolation::kZeroOrderHold;
       if (options.feedforward == Feedforward::kGravity) {
-        drive.tau_ff = gravity_torques(model, ref.q_c, dyn, id_kin);
+        tau_ff = gravity_torques(model, ref.q_c, dyn, id_kin);
       } else {
         const VecX qdd_ff = lin ? ref.qdd_ff : VecX(VecX::Zero(nqi));
-        drive.tau_ff = inverse_dynamics(model, ref.q_c, lin ? ref.qd_ref : VecX(VecX::Zero(nqi)), qdd_ff, dyn, id_kin) +
-                       armature.cwiseProduct(qdd_ff);
+        tau_ff = inverse_dynamics(model, ref.q_c, lin ? ref.qd_ref : VecX(VecX::Zero(nqi)), qdd_ff, dyn, id_kin) +
+                 armature.cwiseProduct(qdd_ff);
       }
     }
     for (Eigen::Index i = 0; i < nqi; ++i) {
       const sim::ServoStep s =
-          sim::servo_step(gains.kp[i], gains.kd[i], ref.q_c[i], ref.qd_ref[i], q[i], qd[i], v_max[i], drive.tau_ff[i]);
+          sim::servo_step(gains.kp[i], gains.kd[i], ref.q_c[i], ref.qd_ref[i], q[i], qd[i], v_max[i], tau_ff[i]);
       v_sat[static_cast<std::size_t>(i)] = s.v_saturated;
       v_demand[i] = s.v_demand;
       // The velocity the position loop hands the velocity loop (what kd multiplies).
@@ -318,11 +319,14 @@ SimulationResult simulate_throw(const Model& model, const ActuatorLimits& limits
       double v = ref.qd_ref[i] + (gains.kd[i] > 0 ? gains.kp[i] / gains.kd[i] * e : 0.0);
       if (s.v_saturated && gains.kd[i] > 0) v = std::copysign(v_max[i], s.v_demand);
       drive.v[i] = v;
+      // A joint without a velocity loop (kd = 0) is a P servo: its torque is fixed for
+      // the step, the solve takes it as given.
+      drive.tau_ff[i] = gains.kd[i] > 0 ? tau_ff[i] : s.demand;
       demand[i] = s.demand;
     }
     VecX tau_link;
     for (int attempt = 0; attempt < 2; ++attempt) {
-      if (options.implicit_velocity_loop && (gains.kd.array() > 0).all()) {
+      if (options.implicit_velocity_loop) {
         act.solve_implicit(q, qd, h_next, held, drive, out);
         demand = out.demand;
         tau = out.tau_m;

@@ -825,5 +825,23 @@ TEST(ThrowSimulation, DefaultServoTracksASmoothFeasibleSwing) {
   EXPECT_GT(std::abs(soft.release_v_W.norm() - planned), 0.03 * planned);
 }
 
+
+// Refreshing the mass matrix once per command period instead of every step moves the
+// landing of the smooth swing by less than 1 cm (the default is every step: exact).
+TEST(ThrowSimulation, MassMatrixOncePerTickBarelyMovesTheLanding) {
+  const Model& m = test::hubo();
+  const CommandTrajectory tr = rsp_swing(m, 0.3, -1.2, 0.3);
+  SimulationOptions o;
+  o.record_every = 0;
+  const SimulationResult every = simulate_throw(m, default_actuator_limits(m), tr, o);
+  o.mass_matrix_every = 0;
+  const SimulationResult tick = simulate_throw(m, default_actuator_limits(m), tr, o);
+  ASSERT_EQ(every.status, SimulationStatus::kLanded);
+  ASSERT_EQ(tick.status, SimulationStatus::kLanded);
+  EXPECT_LT(horizontal(every.landing_p_W, tick.landing_p_W), 0.01);
+  o.mass_matrix_every = -1;
+  EXPECT_THROW(simulate_throw(m, default_actuator_limits(m), tr, o), InputError);
+}
+
 }  // namespace
 }  // namespace throwmap
