@@ -66,9 +66,9 @@ struct SimulationOptions {
   // is free, I_j = 1 / ((M + A)^-1)_jj of the joint-space mass matrix M plus the
   // armature A = diag(J_rotor N^2) (ball in the hand and, for a run that releases,
   // without it), minimised over 16 commands spread over the trajectory:
-  // kp = I_j w^2, kd = 2 zeta I_j w. The servo is explicit (torques from the state at
-  // the start of each step), so gains far above these are unstable at dt = 1 ms.
-  // kp / kd, when sized model.nq(), override per joint (q order).
+  // kp = I_j w^2, kd = 2 zeta I_j w. 40 Hz: below the 100 Hz references' Nyquist
+  // frequency, and a smooth feasible swing is tracked within 1 % of its release speed
+  // (docs/simulation.md). kp / kd, when sized model.nq(), override per joint (q order).
   double bandwidth_hz = 40.0;
   double damping_ratio = 1.0;
   VecX kp;  // [N m / rad]
