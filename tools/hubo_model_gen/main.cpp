@@ -180,9 +180,8 @@ std::string actuators_text(const Model& model, const json& facts) {
       "reported only. rotor_inertia_kgm2 is not published for Jaemi and is left unknown (not modelled). "
       "See README.md.";
   out["caps_profile"] = {{"name", "openhubo"},
-                         {"source", facts.at("actuators").at("acceleration_note").get<std::string>().substr(0, 120) +
-                                        "... (max_acceleration_rad_s2: software trajectory caps, used only by the paper "
-                                        "method's TMP)"}};
+                         {"source", "max_acceleration_rad_s2: the openHubo model's trajectory caps (software limits for "
+                                    "generated motions, not motor physics), used only by the paper method's TMP"}};
   out["shutdown_window_s"] = Chosen::kShutdownWindow;
   nlohmann::ordered_json joints = nlohmann::ordered_json::object();
   for (const auto& name : model.movable_order) {
