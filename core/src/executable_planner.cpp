@@ -28,7 +28,17 @@ using Clock = std::chrono::steady_clock;
 // along V_e falls off away from the sample (on the Hubo by 10-25 % over +-0.25 m), so
 // lines are tried only from samples with this much capability to spare.
 constexpr double kCapabilityMargin = 1.3;
-constexpr int kMaxRampSteps = 40;  // 0.4 s at T_r = 10 ms: far longer than any torque-feasible ramp needs
+constexpr int kMaxRampSteps = 40;
+// Headroom the phases around the line leave to the position servo, which must correct
+// its own tracking error on top of the planned motion (a PD without feedforward lags
+// any acceleration, and the arm's coupling torques act on every joint): entry and stop
+// ramps are sized for half the peak torques, the setup move for a third of the torque
+// headroom over gravity and 70 % of the no-load speeds. The setup is not time-critical.
+constexpr double kRampTorqueShare = 0.5;
+constexpr double kSetupTorqueShare = 0.33;
+constexpr double kSetupSpeedShare = 0.7;
+// The line itself keeps 15 % of every no-load speed for the servo to correct its lag.
+constexpr double kLineSpeedShare = 0.85;
 
 std::size_t uz(int i) { return static_cast<std::size_t>(i); }
 
@@ -144,7 +154,7 @@ void ThrowPlanner::Impl::plan_executable(ThrowPlan& out, int N, Clock::time_poin
       reject(line.status == LineTrackingStatus::kJointLimit ? RejectReason::kJointLimit : RejectReason::kIkFailed);
       continue;
     }
-    if (line.max_velocity_ratio > 1.0) {
+    if (line.max_velocity_ratio > kLineSpeedShare) {
       reject(RejectReason::kLineSpeed);
       continue;
     }
@@ -179,7 +189,8 @@ void ThrowPlanner::Impl::plan_executable(ThrowPlan& out, int N, Clock::time_poin
       std::vector<VecX> probe = trial;
       probe.insert(probe.end(), line.q.begin(), line.q.begin() + std::min<int>(3, N + 1));
       // Commands 0..K of probe: the ramp (at rest before its first) and L_d(0).
-      if (detail::torque_ratio_window(model, chain_q, ball, probe, 0, K + 1, r.T_r, K + rel, r.gravity, limits, kin) <= 1.0)
+      if (detail::torque_ratio_window(model, chain_q, ball, probe, 0, K + 1, r.T_r, K + rel, r.gravity, limits, kin) <=
+          kRampTorqueShare)
         entry_q = std::move(trial);
     }
     if (entry_q.empty()) {
@@ -221,7 +232,7 @@ void ThrowPlanner::Impl::plan_executable(ThrowPlan& out, int N, Clock::time_poin
       const int k0 = static_cast<int>(probe.size()) - 1;
       probe.insert(probe.end(), trial.begin(), trial.end());
       if (detail::torque_ratio_window(model, chain_q, ball, probe, k0, static_cast<int>(probe.size()), r.T_r, -1, r.gravity,
-                                      limits, kin) <= 1.0)
+                                      limits, kin) <= kRampTorqueShare)
         stop_q = std::move(trial);
       else
         stop_fail = RejectReason::kStopTorque;
@@ -238,9 +249,8 @@ void ThrowPlanner::Impl::plan_executable(ThrowPlan& out, int N, Clock::time_poin
     }
 
     // Setup: the TMP from the initial pose (at rest) to the ramp's first command (at
-    // rest), speeds within 90 % of the no-load speeds, accelerations from the torque
-    // headroom over the arm's inertia plus the rotor's, verified by inverse dynamics
-    // and halved until the torques fit.
+    // rest), accelerations from the torque headroom over the arm's inertia plus the
+    // rotor's, verified by inverse dynamics and halved until the torques fit.
     const VecX c_init = chain_part(r.q_initial), c_start = chain_part(entry_q.front());
     VecX a_max(nc);
     {
@@ -260,7 +270,7 @@ void ThrowPlanner::Impl::plan_executable(ThrowPlan& out, int N, Clock::time_poin
       }
       for (Eigen::Index k = 0; k < nc; ++k) {
         const int qi = chain_q[uz(static_cast<int>(k))];
-        const double headroom = std::max(0.1 * tau_max[k], 0.8 * tau_max[k] - g_abs[qi]);
+        const double headroom = std::max(0.05 * tau_max[k], kSetupTorqueShare * (tau_max[k] - g_abs[qi]));
         a_max[k] = headroom / (I_max[qi] + armature_c[k]);
       }
     }
@@ -272,7 +282,7 @@ void ThrowPlanner::Impl::plan_executable(ThrowPlan& out, int N, Clock::time_poin
     bool setup_ok = false;
     RejectReason setup_fail = RejectReason::kSetupTorque;
     for (int attempt = 0; attempt < 5 && !setup_ok; ++attempt, a_max *= 0.5) {
-      const TmpTrajectory setup = plan_tmp(c_init, VecX::Zero(nc), c_start, 0.9 * v_max, a_max, tmp);
+      const TmpTrajectory setup = plan_tmp(c_init, VecX::Zero(nc), c_start, kSetupSpeedShare * v_max, a_max, tmp);
       if (setup.status != TmpStatus::kArrived) {
         setup_fail = RejectReason::kSetupNotArrived;
         break;

@@ -125,6 +125,8 @@ struct Chosen {
   // Physical actuator model (issue 12), estimates explained in README.md:
   static constexpr double kShutdownWindow = 0.02;    // s: two command periods above the threshold
   static constexpr double kContinuousFraction = 0.3; // continuous / peak torque of the motor class
+  static constexpr double kShoulderRotorInertia = 3.35e-6;  // kg m^2: 60 W Maxon RE 30 class rotor (33.5 g cm^2)
+  static constexpr double kWristRotorInertia = 1.08e-6;     // kg m^2: 20 W Maxon RE 25 class rotor (10.8 g cm^2)
 };
 
 inline std::string lower_axis_name(int axis) { return axis == 0 ? "x" : (axis == 1 ? "y" : "z"); }

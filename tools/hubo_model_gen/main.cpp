@@ -193,6 +193,12 @@ std::string actuators_text(const Model& model, const json& facts) {
     e["max_torque_Nm"] = nlohmann::ordered_json(a.max_torque);
     e["shutdown_torque_Nm"] = nlohmann::ordered_json(a.max_torque);
     e["continuous_torque_Nm"] = Chosen::kContinuousFraction * a.max_torque.get<double>();
+    // Rotor inertia where the arm's motor class and reduction are known (README.md).
+    const std::string base = name.size() == 3 ? name.substr(1) : "";
+    if (!a.reduction.is_null() && (name[0] == 'R' || name[0] == 'L')) {
+      if (base == "SP" || base == "SR" || base == "SY" || base == "EP") e["rotor_inertia_kgm2"] = Chosen::kShoulderRotorInertia;
+      else if (base == "WY") e["rotor_inertia_kgm2"] = Chosen::kWristRotorInertia;
+    }
     e["source"] = a.source;
     joints[name] = e;
   }
@@ -294,9 +300,12 @@ std::string readme_text(const Model& model, const MeshReport& rep) {
        "  is switched off, as the motor controllers do;\n"
        "- continuous torque: " << exact(Chosen::kContinuousFraction) << " x the peak torque (the nominal-to-peak torque ratio of 90 W-class brushed\n"
        "  DC motors behind their drives' current limit); reported, not a limit for a 1 s throw;\n"
-       "- rotor inertia: not published for Jaemi; left unknown (0), so no armature is modelled. A Maxon RE 30/35\n"
-       "  class rotor (35-70 g cm^2) through 145:1 would reflect 0.07-0.15 kg m^2 at RSP; the model supports it\n"
-       "  (`rotor_inertia_kgm2`, J_a = J_rotor N^2) once a value is known.\n\n"
+       "- rotor inertia (`rotor_inertia_kgm2`, reflected J_a = J_rotor N^2): not published for Jaemi. The facts'\n"
+       "  9000 rpm no-load speed and 35 N m at 145.45:1 (0.24 N m at the motor before gear losses) fit a 60 W\n"
+       "  Maxon RE 30 class motor, rotor " << exact(Chosen::kShoulderRotorInertia) << " kg m^2 (33.5 g cm^2), for the shoulder and elbow\n"
+       "  joints (J_a 0.071 kg m^2 at RSP, 0.034 at RSR/RSY, 0.048 at REP); the wrist yaw a 20 W RE 25 class\n"
+       "  rotor, " << exact(Chosen::kWristRotorInertia) << " kg m^2 (J_a 0.011 kg m^2). A lower bound: the harmonic drives' wave generators\n"
+       "  add to it. Joints without a published reduction (RWR, RWP, legs, neck) have none.\n\n"
        "| joint | velocity [rad/s] | acceleration [rad/s^2] | torque [N m] | source |\n|---|---|---|---|---|\n";
   for (const auto& name : model.movable_order) {
     const Actuator& a = model.actuators.at(name);
