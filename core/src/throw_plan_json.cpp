@@ -237,7 +237,7 @@ json to_json(const ThrowPlan& p, const Model& model) {
               {"candidates_tried", p.candidates_tried},
               {"solutions_found", p.solutions_found},
               {"rejected", rejected},
-              {"plan_ms", p.plan_seconds * 1e3},
+              {"plan_ms", std::round(p.plan_seconds * 1e6) / 1e3},  // whole microseconds: round trips exactly
               {"stopped_by", p.stopped_by},
               {"why", p.why},
               {"capability", {{"best_speed", p.capability_best}, {"tried", p.capability_tried}, {"reached", p.capability_reached}}},

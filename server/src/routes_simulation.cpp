@@ -36,12 +36,19 @@ SimulationOptions decode_options(const nlohmann::json& raw) {
   if (raw.is_null()) return o;
   if (!raw.is_object()) throw ApiError(400, "bad_request", "must be an object", "options");
   reject_unknown_fields(raw, {"dt", "interpolation", "bandwidth_hz", "damping_ratio", "feedforward", "ideal",
-                              "drag_coefficient", "time_cap", "record_every", "ball_radius", "ball_mass"});
+                              "drag_coefficient", "time_cap", "record_every", "ball_radius", "ball_mass",
+                              "explicit_velocity_loop", "armature", "shutdown"});
   const nlohmann::json j = dotted(raw, "options.");
   o.dt = require_range(get_number(j, "options.dt", o.dt), 1e-4, 0.01, "options.dt");
   o.ideal = get_bool(j, "options.ideal", false);
+  // Ablation switches of the actuator model (docs/simulation.md).
+  o.implicit_velocity_loop = !get_bool(j, "options.explicit_velocity_loop", false);
+  o.armature = get_bool(j, "options.armature", true);
+  o.shutdown = get_bool(j, "options.shutdown", true);
   try {
-    o.interpolation = interpolation_from_string(get_string(j, "options.interpolation", std::string("linear")));
+    // Ideal actuators follow the smooth (cubic) reference, as the CLI's --ideal.
+    o.interpolation =
+        interpolation_from_string(get_string(j, "options.interpolation", std::string(o.ideal ? "cubic" : "linear")));
     // Ideal actuators track with computed torque unless told otherwise (as the CLI).
     o.feedforward = feedforward_from_string(
         get_string(j, "options.feedforward", std::string(o.ideal ? "inverse_dynamics" : "none")));
@@ -68,7 +75,7 @@ MonteCarloRequest decode_monte_carlo(const nlohmann::json& body, int max_runs) {
   const auto it = body.find("monte_carlo");
   if (it == body.end() || it->is_null()) return m;
   if (!it->is_object()) throw ApiError(400, "bad_request", "must be an object", "monte_carlo");
-  reject_unknown_fields(*it, {"runs", "seed", "release_jitter_ms", "tracking_noise_rad"});
+  reject_unknown_fields(*it, {"runs", "seed", "release_jitter_ms", "tracking_noise_rad", "gain_jitter", "mass_jitter"});
   const nlohmann::json j = dotted(*it, "monte_carlo.");
   m.enabled = true;
   m.options.runs = static_cast<int>(get_integer(j, "monte_carlo.runs", 1, max_runs, 100));
@@ -78,6 +85,8 @@ MonteCarloRequest decode_monte_carlo(const nlohmann::json& body, int max_runs) {
       require_range(get_number(j, "monte_carlo.release_jitter_ms", 2.0), 0, 100, "monte_carlo.release_jitter_ms") * 1e-3;
   m.options.tracking_noise_rad =
       require_range(get_number(j, "monte_carlo.tracking_noise_rad", 0.002), 0, 0.5, "monte_carlo.tracking_noise_rad");
+  m.options.gain_jitter = require_range(get_number(j, "monte_carlo.gain_jitter", m.options.gain_jitter), 0, 1, "monte_carlo.gain_jitter");
+  m.options.mass_jitter = require_range(get_number(j, "monte_carlo.mass_jitter", m.options.mass_jitter), 0, 1, "monte_carlo.mass_jitter");
   return m;
 }
 

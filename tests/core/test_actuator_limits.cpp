@@ -57,7 +57,7 @@ TEST(ActuatorLimits, BadFilesAreInputErrors) {
 }
 
 TEST(ActuatorLimits, ShippedHuboSidecar) {
-  if (!std::filesystem::exists(test::hubo_urdf())) GTEST_SKIP() << "no Hubo URDF";
+  ASSERT_TRUE(std::filesystem::exists(test::hubo_urdf())) << "the committed Hubo URDF is missing";
   const Model m = load_model(test::hubo_urdf());
   const ActuatorLimits a = default_actuator_limits(m);
   ASSERT_EQ(a.size(), m.nq());

@@ -162,7 +162,7 @@ TEST(InverseDynamics, TreeSatisfiesEulerLagrange) {
 }
 
 TEST(InverseDynamics, HuboSatisfiesEulerLagrangeWithTheBall) {
-  if (!std::filesystem::exists(test::hubo_urdf())) GTEST_SKIP() << "no Hubo URDF yet";
+  ASSERT_TRUE(std::filesystem::exists(test::hubo_urdf())) << "the committed Hubo URDF is missing";
   const Model m = load_model(test::hubo_urdf());
   DynamicsOptions o;
   o.payload = {*m.find_link("rightPalmDummy"), Vec3(0, 0, -0.075), 0.0427};

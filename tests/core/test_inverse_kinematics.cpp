@@ -120,7 +120,7 @@ TEST(InverseKinematics, UnreachableGoalsFailAndRespectLimits) {
 }
 
 TEST(InverseKinematics, HuboRightArmTracksAThrowingLine) {
-  if (!std::filesystem::exists(test::hubo_urdf())) GTEST_SKIP() << "no Hubo URDF yet";
+  ASSERT_TRUE(std::filesystem::exists(test::hubo_urdf())) << "the committed Hubo URDF is missing";
   const Model m = load_model(test::hubo_urdf());
   const Chain c = make_chain(m, "Torso", "rightPalmDummy", Vec3(0, 0, -0.075));
   expect_tracks_nearby_goals(m, c, IkMethod::kJacobianTranspose, 3);

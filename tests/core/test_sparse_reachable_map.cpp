@@ -207,7 +207,7 @@ TEST(SparseReachableMap, ProgressReachesTheEnd) {
 // The shipped Hubo right arm: the paper's Fig. 2 region lies within about +-0.4 m of
 // the shoulder (0, -0.2145, 0) in x and z.
 TEST(SparseReachableMap, HuboRightArmIsSane) {
-  if (!std::filesystem::exists(test::hubo_urdf())) GTEST_SKIP() << "Hubo model not installed";
+  ASSERT_TRUE(std::filesystem::exists(test::hubo_urdf())) << "the committed Hubo URDF is missing";
   const Model model = load_model(test::hubo_urdf());
   CollisionWorld world(model, CollisionOptions{}, load_default_acm(model));
   SrmRequest r;

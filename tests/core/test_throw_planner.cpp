@@ -9,7 +9,10 @@
 #include "throwmap/error.hpp"
 #include "throwmap/model_loader.hpp"
 #include "throwmap/sparse_reachable_map.hpp"
+#include "throwmap/inverse_dynamics.hpp"
+#include "throwmap/throw_plan_json.hpp"
 #include "throwmap/throw_planner.hpp"
+#include "throwmap/throw_simulation.hpp"
 
 namespace throwmap {
 namespace {
@@ -33,7 +36,7 @@ const HuboPlanning* hubo() {
 
 #define NEED_HUBO()                                      \
   const HuboPlanning* H = hubo();                        \
-  if (!H) GTEST_SKIP() << "no Hubo URDF";                \
+  ASSERT_NE(H, nullptr) << "the committed Hubo URDF is missing"; \
   ThrowPlanner planner(H->world, H->map, *H->index, default_actuator_limits(H->model))
 
 void expect_valid_commands(const HuboPlanning& H, const ThrowPlanner& planner, const ThrowPlan& p) {
@@ -82,12 +85,18 @@ TEST(ThrowPlanner, PaperPresetMatchesThePaperAndChecksEveryCommand) {
   expect_valid_commands(*H, planner, p);
   EXPECT_EQ(p.model_hash, H->model.hash());
   EXPECT_EQ(p.request.seed, r.seed);
-  // The paper's step entry needs a joint acceleration far beyond the actuators: the
-  // report must say so (the robot shut RSP down for over-torque in ~10 % of trials).
+  // The paper's step entry needs joint torques far beyond the actuators: the report must
+  // say so (the robot shut RSP down for over-torque in ~10 % of trials), and the step's
+  // accelerations are far past even the software caps the paper's TMP used.
   EXPECT_FALSE(p.feasible);
-  bool accel_violation = false;
-  for (const JointFeasibility& f : p.feasibility) accel_violation = accel_violation || !f.acceleration_ok;
-  EXPECT_TRUE(accel_violation);
+  EXPECT_GT(p.limit_ratio, 1.0);
+  bool torque_violation = false, far_past_caps = false;
+  for (const JointFeasibility& f : p.feasibility) {
+    torque_violation = torque_violation || !f.torque_ok;
+    far_past_caps = far_past_caps || (f.caps_acceleration > 0 && f.peak_acceleration > 10 * f.caps_acceleration);
+  }
+  EXPECT_TRUE(torque_violation);
+  EXPECT_TRUE(far_past_caps);
 }
 
 TEST(ThrowPlanner, RetargetingLandsOnTheTarget) {
@@ -109,6 +118,7 @@ TEST(ThrowPlanner, MovingEntryHasNoVelocityStep) {
   r.retarget = true;
   r.entry = EntryMode::kMoving;
   r.acceleration_scale = 10;
+  r.style = ThrowStyle::kFree;  // the entry is under test, not the style's swing
   const ThrowPlan p = planner.plan(r);
   expect_valid_commands(*H, planner, p);
   // Up to and including the first line step the commanded accelerations stay within the
@@ -156,6 +166,105 @@ TEST(ThrowPlanner, ImpossibleRequestsAndInputErrors) {
   EXPECT_THROW(planner.plan(r), InputError);
   EXPECT_THROW(throw_style_from_string("lob"), InputError);
   EXPECT_THROW(entry_mode_from_string("jump"), InputError);
+}
+
+
+// The executable method on a throw the search finds quickly (1 m ahead on the floor):
+// deterministic without a clock (budget 0), every command valid, and the report
+// re-derived here from the commands alone against the physical model.
+ThrowRequest short_executable_request() {
+  ThrowRequest r = paper_executable_preset_request();
+  r.p_WT = Vec3(1.0, 0.0, -1.074453 + 0.0285);
+  r.budget_ms = 0.0;
+  return r;
+}
+
+TEST(ThrowPlanner, ExecutableMethodIsWithinThePhysicalLimits) {
+  NEED_HUBO();
+  const ThrowRequest r = short_executable_request();
+  const ThrowPlan p = planner.plan(r);
+  ASSERT_EQ(p.status, PlanStatus::kOk) << p.why;
+  expect_valid_commands(*H, planner, p);
+  EXPECT_TRUE(p.feasible);
+  EXPECT_TRUE(p.why.empty());
+  EXPECT_EQ(p.stopped_by, "solutions");
+  // Independent re-derivation: backward-difference speeds and inverse dynamics + J_a qdd
+  // at the central differences, the ball held to release_step, rest at both ends.
+  const ActuatorLimits& L = planner.limits();
+  const VecX Ja = L.armature();
+  KinematicsData kin(H->model);
+  const auto M = static_cast<int>(p.q.size());
+  auto at = [&](int k) { return p.q[static_cast<std::size_t>(std::clamp(k, 0, M - 1))]; };
+  double worst = 0;
+  for (int k = 0; k < M; ++k) {
+    const VecX qd = (at(k + 1) - at(k - 1)) / (2 * r.T_r), qdd = (at(k + 1) - 2 * at(k) + at(k - 1)) / (r.T_r * r.T_r);
+    DynamicsOptions dyn;
+    if (k <= p.release_step) dyn.payload = {planner.chain().tip_link, planner.chain().p_TP, r.ball_mass};
+    const VecX tau = inverse_dynamics(H->model, at(k), qd, qdd, dyn, kin) + Ja.cwiseProduct(qdd);
+    for (int qi : p.chain_q) {
+      worst = std::max(worst, std::abs(at(k)[qi] - at(k - 1)[qi]) / r.T_r / L.max_velocity[qi]);
+      worst = std::max(worst, std::abs(tau[qi]) / L.max_torque[qi]);
+    }
+  }
+  EXPECT_NEAR(worst, p.limit_ratio, 1e-9);
+  EXPECT_LE(worst, 1.0);
+  // The same seed and no clock: the same plan.
+  const ThrowPlan again = planner.plan(r);
+  EXPECT_EQ(again.srm_sample, p.srm_sample);
+  EXPECT_EQ(again.q, p.q);
+}
+
+// End to end: the executable plan, simulated with the physical actuator model (peak
+// torques, no-load speeds, rotor inertia, the shutdown rule), lands where it aimed.
+TEST(ThrowPlanner, ExecutablePlanLandsInSimulation) {
+  NEED_HUBO();
+  const ThrowRequest r = short_executable_request();
+  const ThrowPlan p = planner.plan(r);
+  ASSERT_EQ(p.status, PlanStatus::kOk) << p.why;
+  SimulationOptions o;
+  o.record_every = 0;
+  const SimulationResult s = simulate_throw(H->model, planner.limits(), command_trajectory(p), o);
+  ASSERT_EQ(s.status, SimulationStatus::kLanded);
+  EXPECT_TRUE(s.shutdowns.empty());
+  // 5 cm on the floor (the issue's bound) and 3 % of the planned release speed.
+  EXPECT_LT(s.landing_error, 0.05);
+  EXPECT_NEAR(s.release_v_W.norm(), p.release.speed, 0.03 * p.release.speed);
+}
+
+TEST(ThrowPlanner, ExecutableMethodStatusesAndInputErrors) {
+  NEED_HUBO();
+  ThrowRequest r = short_executable_request();
+  r.budget_ms = 1e-6;  // the clock runs out before the first candidate: a status, not an error
+  const ThrowPlan p = planner.plan(r);
+  EXPECT_EQ(p.status, PlanStatus::kNoCandidate);
+  EXPECT_EQ(p.stopped_by, "budget");
+  EXPECT_FALSE(p.why.empty());
+  r = short_executable_request();
+  r.budget_ms = -1;
+  EXPECT_THROW(planner.plan(r), InputError);
+  r = short_executable_request();
+  r.pitch_band = std::array<double, 2>{-0.1, 0.5};
+  EXPECT_THROW(planner.plan(r), InputError);
+  r.pitch_band = std::array<double, 2>{0.2, 1.6};
+  EXPECT_THROW(planner.plan(r), InputError);
+  r = short_executable_request();
+  r.release_window = std::array<int, 2>{3, 11};
+  EXPECT_THROW(planner.plan(r), InputError);
+  // Over JSON the error names the field.
+  try {
+    throw_request_from_json(nlohmann::json::parse(R"({"pitch_band_deg": [10, 95]})"), H->model);
+    FAIL() << "accepted a pitch band past 90 deg";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), "pitch_band_deg");
+  }
+  try {
+    throw_request_from_json(nlohmann::json::parse(R"({"budget_ms": -5})"), H->model);
+    FAIL() << "accepted a negative budget";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), "budget_ms");
+  }
+  EXPECT_THROW(preset_request("paper-fast"), InputError);
+  EXPECT_THROW(plan_method_from_string("fast"), InputError);
 }
 
 }  // namespace

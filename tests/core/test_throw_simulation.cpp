@@ -203,11 +203,19 @@ CommandTrajectory rsp_reversal(const Model& m) {
   return tr;
 }
 
+// The Hubo's limits without its rotor inertia (the servo alone: the harder case for
+// tracking, and the case these tests were sized for).
+ActuatorLimits without_rotor(ActuatorLimits limits) {
+  limits.rotor_inertia.setZero();
+  return limits;
+}
+
 TEST(ThrowSimulation, TorqueEventsWithHuboLimitsNotWhenIdeal) {
   const Model& m = test::hubo();
-  const ActuatorLimits limits = default_actuator_limits(m);
+  const ActuatorLimits limits = without_rotor(default_actuator_limits(m));
   const CommandTrajectory tr = rsp_reversal(m);
   SimulationOptions o;
+  o.shutdown = false;  // every event is under test here; the shutdown rule has its own tests
   const SimulationResult hubo = simulate_throw(m, limits, tr, o);
   ASSERT_NE(hubo.status, SimulationStatus::kNonFiniteState);
   // Velocity steps at ticks 10 (start), 25 (reversal) and 40 (stop); nothing at rest.
@@ -586,7 +594,7 @@ double acceleration_bound(const Model& m, const ActuatorLimits& limits, const Ve
 // preset's long setup phase did) leaves it by an order of magnitude.
 TEST(ThrowSimulation, TorqueSaturatedJointsStayPhysicalThroughTheGimbalPose) {
   const Model& m = test::hubo();
-  const ActuatorLimits limits = default_actuator_limits(m);
+  const ActuatorLimits limits = without_rotor(default_actuator_limits(m));
   ASSERT_TRUE((limits.max_torque.array() > 0).all());
   const CommandTrajectory tr = gimbal_swing(m);
   CommandTrajectory start = tr;
@@ -811,7 +819,8 @@ TEST(ThrowSimulation, DefaultServoTracksASmoothFeasibleSwing) {
   tr.planned_release_p_W = chain_point(c, d);
   SimulationOptions o;
   o.record_every = 0;
-  const SimulationResult r = simulate_throw(m, default_actuator_limits(m), tr, o);
+  const ActuatorLimits limits = without_rotor(default_actuator_limits(m));
+  const SimulationResult r = simulate_throw(m, limits, tr, o);
   ASSERT_EQ(r.status, SimulationStatus::kLanded);
   const double planned = tr.planned_release_v_W.norm();
   EXPECT_LT(std::abs(r.release_v_W.norm() - planned), 0.015 * planned);
@@ -821,7 +830,7 @@ TEST(ThrowSimulation, DefaultServoTracksASmoothFeasibleSwing) {
   // At half the bandwidth the same servo lags the swing by more than the 3 % the issue
   // allows (what the default is chosen against).
   o.bandwidth_hz = 20;
-  const SimulationResult soft = simulate_throw(m, default_actuator_limits(m), tr, o);
+  const SimulationResult soft = simulate_throw(m, limits, tr, o);
   EXPECT_GT(std::abs(soft.release_v_W.norm() - planned), 0.03 * planned);
 }
 

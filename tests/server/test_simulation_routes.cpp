@@ -80,7 +80,8 @@ TEST_F(SimulationRoutes, SimulatesAPlanAndServesItsSeriesAndPoses) {
                 1e-6);
   EXPECT_TRUE(poses["landing"]["landed"].get<bool>());
   EXPECT_EQ(f0["phase"], "setup");
-  EXPECT_EQ(poses["frames"].back()["phase"], "hold");  // the ball lands after the last command
+  // The ball lands during the stop phase or after the last command.
+  EXPECT_TRUE(poses["frames"].back()["phase"] == "hold" || poses["frames"].back()["phase"] == "stop");
 
   const auto csv = call(Method::kGet, "/api/simulations/" + id + "/series.csv");
   ASSERT_EQ(csv.status, 200);

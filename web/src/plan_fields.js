@@ -2,6 +2,8 @@
 // names are the API's request fields, so errors naming them land next to the input.
 
 export const PLAN_FIELDS = [
+  { name: 'method', label: 'method', type: 'select', options: [{ value: 'executable', label: 'executable (physical limits)' }, { value: 'paper', label: 'the paper\'s' }] },
+  { name: 'budget_ms', label: 'search budget [ms] (0: no clock)', type: 'number', placeholder: '100' },
   { name: 'target', label: 'target x, y, z [m]', type: 'vec3', required: true },
   { name: 'release_point', label: 'release point [m] (empty: SRM mean)', type: 'vec3' },
   { name: 'launch', label: 'launch', type: 'select', options: [{ value: 'pitch', label: 'fixed pitch' }, { value: 'min_speed', label: 'minimum speed' }] },
@@ -26,10 +28,11 @@ export const PLAN_FIELDS = [
 
 export const SIM_FIELDS = [
   { name: 'dt', label: 'step dt [s]', type: 'number', placeholder: '0.001' },
-  { name: 'interpolation', label: 'command interpolation', type: 'select', options: ['linear', 'zoh'] },
-  { name: 'bandwidth_hz', label: 'servo bandwidth [Hz]', type: 'number', placeholder: '20' },
+  { name: 'interpolation', label: 'command interpolation', type: 'select', options: ['linear', 'zoh', 'cubic'] },
+  { name: 'bandwidth_hz', label: 'servo bandwidth [Hz]', type: 'number', placeholder: '40' },
   { name: 'damping_ratio', label: 'servo damping ratio', type: 'number', placeholder: '1' },
   { name: 'feedforward', label: 'feed-forward', type: 'select', options: ['none', 'gravity', 'inverse_dynamics'] },
   { name: 'ideal', label: 'ideal actuators (no torque or velocity limits)', type: 'checkbox' },
+  { name: 'explicit_velocity_loop', label: 'explicit velocity loop (the old servo; unstable at high gains)', type: 'checkbox' },
   { name: 'drag_coefficient', label: 'ball drag coefficient', type: 'number', placeholder: '0' },
 ];

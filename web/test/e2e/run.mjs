@@ -359,6 +359,7 @@ async function main() {
     // a diverged run (the servo unstable at this dt) is a failure, not a landing at 0, 0, 0
     await page.fill('#sim-form input[name="bandwidth_hz"]', '200');
     await page.fill('#sim-form input[name="dt"]', '0.005');
+    await page.check('#sim-form input[name="explicit_velocity_loop"]');  // the implicit loop is stable at any gain
     await page.click('#sim-run');
     await page.waitForFunction(() => ['done', 'error', 'failed'].includes(document.getElementById('sim-status').dataset.state), null, { timeout: 25000 });
     const st = await page.textContent('#sim-status');
@@ -368,6 +369,7 @@ async function main() {
     await shot('07b-simulation-diverged');
     await page.fill('#sim-form input[name="bandwidth_hz"]', '');
     await page.fill('#sim-form input[name="dt"]', '');
+    await page.uncheck('#sim-form input[name="explicit_velocity_loop"]');
     // simulate again so the reload step has a simulation to restore
     await page.click('#sim-run');
     await page.waitForFunction(() => ['done', 'error', 'failed'].includes(document.getElementById('sim-status').dataset.state), null, { timeout: 25000 });
