@@ -140,11 +140,11 @@ void ThrowPlanner::Impl::plan_executable(ThrowPlan& out, int N, Clock::time_poin
     const CapabilityResult cap = capability.solve(point_jacobian(model, chain, kin), v_max, V.V_W);
     ++out.capability_tried;
     out.capability_best = std::max(out.capability_best, cap.speed);
+    if (cap.speed >= V.speed) ++out.capability_reached;
     if (!(cap.speed >= kCapabilityMargin * V.speed)) {
       reject(RejectReason::kCapability);
       continue;
     }
-    ++out.capability_reached;
     // Eq (7) through the sample at n = anchor. Eq (9) (every point within d of a sample) is
     // the paper's proxy for reachability; here the line's IK proves it point by point.
     std::vector<Vec3> line_W(uz(N) + 1);

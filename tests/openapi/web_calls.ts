@@ -108,4 +108,11 @@ export async function page(): Promise<void> {
   await get('/api/simulations/{id}/series.csv');
 
   void [bufferUrl, rootLink, firstJoint, fk, done, jobId, mapState, progress, eta, error, planStatus, sim, del];
+
+  // stored.js: the lists of stored maps, plans and simulations, with delete
+  await get('/api/plans');
+  await get('/api/simulations');
+  await del('/api/srm/{id}');
+  await del('/api/plans/{id}');
+  await del('/api/simulations/{id}');
 }

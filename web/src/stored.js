@@ -5,12 +5,15 @@ import { describeError } from './errors.js';
 import { formatCount, formatNumber } from './format.js';
 
 const KINDS = [
-  { key: 'maps', route: 'srm', title: 'maps',
+  { key: 'maps', title: 'maps',
+    list: (api) => api.get('srm'), remove: (api, id) => api.del(`srm/${encodeURIComponent(id)}`),
     label: (m) => `${m.id.slice(0, 8)} ${m.params?.chain_tip ?? ''} ${formatCount(m.params?.samples ?? 0)} · ${m.state}` },
-  { key: 'plans', route: 'plans', title: 'plans',
+  { key: 'plans', title: 'plans',
+    list: (api) => api.get('plans'), remove: (api, id) => api.del(`plans/${encodeURIComponent(id)}`),
     label: (p) => `${p.id.slice(0, 8)} ${p.status}${p.feasible === false ? ' (limits exceeded)' : ''}` +
       `${p.release_speed !== undefined ? ` · ${formatNumber(p.release_speed, 2)} m/s` : ''}` },
-  { key: 'simulations', route: 'simulations', title: 'simulations',
+  { key: 'simulations', title: 'simulations',
+    list: (api) => api.get('simulations'), remove: (api, id) => api.del(`simulations/${encodeURIComponent(id)}`),
     label: (s) => `${s.id.slice(0, 8)} ${s.state}${s.params?.plan ? ` · plan ${String(s.params.plan).slice(0, 8)}` : ''}` },
 ];
 
@@ -36,7 +39,7 @@ export class StoredPanel {
     await Promise.all(KINDS.map(async (k) => {
       const list = this.lists.get(k.key);
       try {
-        const items = (await this.api.get(k.route))?.[k.key] ?? [];
+        const items = (await k.list(this.api))?.[k.key] ?? [];
         list.replaceChildren(...(items.length ? items.map((it) => this.item(k, it)) : [el('li', { class: 'info', text: 'none' })]));
       } catch (e) {
         this.error.textContent = `${k.title}: ${describeError(e)}`;
@@ -55,7 +58,7 @@ export class StoredPanel {
 
   async remove(k, id) {
     try {
-      await this.api.del(`${k.route}/${encodeURIComponent(id)}`);
+      await k.remove(this.api, id);
       this.onDeleted?.(k.key, id);
     } catch (e) {
       this.error.textContent = `delete ${id.slice(0, 8)}: ${describeError(e)}`;

@@ -188,7 +188,8 @@ struct ThrowPlan {
   // applies; empty when feasible.
   std::string why;
   // The velocity capability of the search (executable method): the largest hand speed
-  // along V_e over the samples tried, and how many of them reached |V_e|.
+  // along V_e over the samples tried, and how many of them reached |V_e| (lines are
+  // tried only from those with 30 % to spare).
   double capability_best = 0.0;
   int capability_tried = 0, capability_reached = 0;
   double line_ms = 0.0, setup_seconds = 0.0;  // setup + velocity phase duration [s]

@@ -359,7 +359,10 @@ async function main() {
     // a diverged run (the servo unstable at this dt) is a failure, not a landing at 0, 0, 0
     await page.fill('#sim-form input[name="bandwidth_hz"]', '200');
     await page.fill('#sim-form input[name="dt"]', '0.005');
-    await page.check('#sim-form input[name="explicit_velocity_loop"]');  // the implicit loop is stable at any gain
+    // The implicit loop is stable at any gain, and with the torque limits the shutdown rule
+    // switches a runaway joint off: the old explicit loop on ideal actuators diverges.
+    await page.check('#sim-form input[name="explicit_velocity_loop"]');
+    await page.check('#sim-form input[name="ideal"]');
     await page.click('#sim-run');
     await page.waitForFunction(() => ['done', 'error', 'failed'].includes(document.getElementById('sim-status').dataset.state), null, { timeout: 25000 });
     const st = await page.textContent('#sim-status');
@@ -370,6 +373,7 @@ async function main() {
     await page.fill('#sim-form input[name="bandwidth_hz"]', '');
     await page.fill('#sim-form input[name="dt"]', '');
     await page.uncheck('#sim-form input[name="explicit_velocity_loop"]');
+    await page.uncheck('#sim-form input[name="ideal"]');
     // simulate again so the reload step has a simulation to restore
     await page.click('#sim-run');
     await page.waitForFunction(() => ['done', 'error', 'failed'].includes(document.getElementById('sim-status').dataset.state), null, { timeout: 25000 });

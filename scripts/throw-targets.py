@@ -1,0 +1,99 @@
+#!/usr/bin/env python3
+"""Random floor targets, planned and simulated by both methods (issue 12's table).
+
+    scripts/throw-targets.py [--n 100] [--seed 1] [--samples 100000] [--budget-ms 100]
+
+For target i, x ~ U(1.5, 4) m ahead and y ~ U(-1.5, 1.5) m aside on the Hubo's floor (the
+ball's centre one radius up), drawn from Python's random.Random(seed). Each is planned
+with `throwmap plan` by the paper method and by the executable one (same map, cached in
+a temporary SRM cache), every plan with a trajectory is simulated with `throwmap simulate`
+(physical actuator model), and the table reports, per method: plans with a trajectory,
+executable plans, targets the velocity capability says are reachable (some SRM sample
+tried reaches |V_e| along V_e within the speed limits), median and p90 landing error of
+the simulated throws, and the median plan time. Prints a Markdown table; --json for rows.
+"""
+import argparse
+import json
+import os
+import random
+import statistics
+import subprocess
+import sys
+import tempfile
+
+FLOOR = -1.074453
+BALL_RADIUS = 0.0285
+
+
+def run(cmd, stdin=None):
+    p = subprocess.run(cmd, input=stdin, capture_output=True, text=True)
+    return p.returncode, p.stdout, p.stderr
+
+
+def p90(xs):
+    xs = sorted(xs)
+    return xs[min(len(xs) - 1, int(round(0.9 * (len(xs) - 1))))] if xs else float("nan")
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--n", type=int, default=100)
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--samples", type=int, default=100000, help="SRM samples of the right-arm map")
+    ap.add_argument("--budget-ms", type=float, default=100.0)
+    ap.add_argument("--bin", default=os.path.join(os.path.dirname(__file__), "..", "build", "cli", "throwmap"))
+    ap.add_argument("--json", action="store_true", help="print one JSON row per target and method instead")
+    a = ap.parse_args()
+    if a.n < 1:
+        sys.exit("throw-targets: --n must be >= 1")
+    rng = random.Random(a.seed)
+    targets = [(rng.uniform(1.5, 4.0), rng.uniform(-1.5, 1.5)) for _ in range(a.n)]
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        cache = os.path.join(tmp, "srm")
+        for i, (x, y) in enumerate(targets):
+            for method in ("paper", "executable"):
+                req = {"method": method, "target": [x, y, FLOOR + BALL_RADIUS], "budget_ms": a.budget_ms}
+                if method == "paper":
+                    req.update({"entry": "step", "retarget": False})
+                plan_path = os.path.join(tmp, "plan.json")
+                rc, out, err = run([a.bin, "plan", "--request", "-", "--srm-cache", cache, "--srm-samples", str(a.samples),
+                                    "--out", plan_path], json.dumps(req))
+                if rc not in (0, 1):
+                    sys.exit(f"throw-targets: plan failed ({rc}): {err}")
+                plan = json.load(open(plan_path))
+                row = {"i": i, "x": x, "y": y, "method": method, "status": plan["status"],
+                       "executable": bool(plan.get("feasible", False)), "plan_ms": plan["plan_ms"],
+                       "speed": plan["release"]["speed"],
+                       "capability_reached": plan.get("capability", {}).get("reached", 0) > 0, "landing_error": None}
+                if plan["status"] == "ok":
+                    sim_path = os.path.join(tmp, "sim.json")
+                    rc, out, err = run([a.bin, "simulate", "--plan", plan_path, "--out", sim_path])
+                    if rc not in (0, 1):
+                        sys.exit(f"throw-targets: simulate failed ({rc}): {err}")
+                    sim = json.load(open(sim_path))
+                    if sim.get("landing", {}).get("landed"):
+                        row["landing_error"] = sim["landing"]["error"]
+                    row["shutdowns"] = len(sim.get("shutdowns", []))
+                rows.append(row)
+                if a.json:
+                    print(json.dumps(row), flush=True)
+    if a.json:
+        return
+    print(f"{a.n} targets, seed {a.seed}, x in [1.5, 4] m, y in [-1.5, 1.5] m, {a.samples}-sample map, budget {a.budget_ms} ms\n")
+    print("| method | with a trajectory | executable | capability reached | median landing error [m] | p90 [m] | median plan [ms] |")
+    print("|---|---|---|---|---|---|---|")
+    for method in ("paper", "executable"):
+        r = [x for x in rows if x["method"] == method]
+        errs = [x["landing_error"] for x in r if x["landing_error"] is not None]
+        ex = [x for x in r if x["executable"]]
+        ex_errs = [x["landing_error"] for x in ex if x["landing_error"] is not None]
+        cap = sum(x["capability_reached"] for x in r) if method == "executable" else None
+        med = statistics.median(errs) if errs else float("nan")
+        print(f"| {method} | {sum(x['status'] == 'ok' for x in r)} | {len(ex)} | {cap if cap is not None else '-'} | "
+              f"{med:.3f} (executable only: {statistics.median(ex_errs) if ex_errs else float('nan'):.3f}) | {p90(errs):.3f} | "
+              f"{statistics.median(x['plan_ms'] for x in r):.1f} |")
+
+
+if __name__ == "__main__":
+    main()
