@@ -363,7 +363,11 @@ void ThrowPlanner::Impl::plan_executable(ThrowPlan& out, int N, Clock::time_poin
       int worst = 0;
       for (std::size_t k = 1; k < out.rejected.size(); ++k)
         if (out.rejected[k] > out.rejected[static_cast<std::size_t>(worst)]) worst = static_cast<int>(k);
-      out.why = "no candidate passed within the " + out.stopped_by + " limit; most were rejected for " +
+      out.why = "no candidate passed within the " + out.stopped_by + " limit (" + std::to_string(out.candidates_tried) +
+                " tried); " + std::to_string(out.capability_reached) + " of the " + std::to_string(out.capability_tried) +
+                " SRM poses checked can move the hand at " + std::to_string(out.release.speed).substr(0, 4) +
+                " m/s along V_e within the speed limits (best " + std::to_string(out.capability_best).substr(0, 4) +
+                " m/s), but no line from them holds it for t_e within the limits; most candidates were rejected for " +
                 std::string(to_string(static_cast<RejectReason>(worst)));
     }
     return;
