@@ -373,22 +373,9 @@ void ThrowPlanner::Impl::plan_executable(ThrowPlan& out, int N, Clock::time_poin
     return;
   }
   ThrowPlan& b = best->plan;
-  out.status = PlanStatus::kOk;
   out.request.release_index = b.request.release_index;
   out.request.pitch = b.request.pitch;
-  out.candidate = b.candidate;
-  out.srm_sample = b.srm_sample;
-  out.release = b.release;
-  out.line_W = std::move(b.line_W);
-  out.line_q = std::move(b.line_q);
-  out.line_residual = std::move(b.line_residual);
-  out.p_WR_actual = b.p_WR_actual;
-  out.t = std::move(b.t);
-  out.q = std::move(b.q);
-  out.phase = std::move(b.phase);
-  out.line_start_step = b.line_start_step;
-  out.release_step = b.release_step;
-  out.feasibility = std::move(b.feasibility);
+  detail::adopt_candidate(out, std::move(b));
   if (!within_limits(out.feasibility)) {
     const JointFeasibility* w = &out.feasibility.front();
     for (const JointFeasibility& f : out.feasibility)

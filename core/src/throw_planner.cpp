@@ -132,6 +132,29 @@ VecX ThrowPlanner::Impl::with_chain(VecX q, const VecX& c) const {
   return q;
 }
 
+namespace detail {
+
+void adopt_candidate(ThrowPlan& out, ThrowPlan&& cand) {
+  out.status = PlanStatus::kOk;
+  out.candidate = cand.candidate;
+  out.srm_sample = cand.srm_sample;
+  out.release = cand.release;
+  out.ik_iterations = cand.ik_iterations;
+  out.line_W = std::move(cand.line_W);
+  out.line_q = std::move(cand.line_q);
+  out.line_residual = std::move(cand.line_residual);
+  out.p_WR_actual = cand.p_WR_actual;
+  out.t = std::move(cand.t);
+  out.q = std::move(cand.q);
+  out.phase = std::move(cand.phase);
+  out.line_start_step = cand.line_start_step;
+  out.release_step = cand.release_step;
+  out.feasibility = std::move(cand.feasibility);
+  out.limit_ratio = cand.limit_ratio;
+}
+
+}  // namespace detail
+
 ThrowPlanner::ThrowPlanner(const CollisionWorld& world, const SparseReachableMap& map, const SrmIndex& index,
                            ActuatorLimits limits)
     : impl_(std::make_unique<Impl>(world, map, index, std::move(limits))) {}
@@ -431,22 +454,7 @@ void ThrowPlanner::Impl::plan_paper(ThrowPlan& out, int N) {
     cand.limit_ratio = limit_ratio(cand.feasibility);
     ++out.solutions_found;
     if (out.status != PlanStatus::kOk || cand.limit_ratio < out.limit_ratio) {
-      out.status = PlanStatus::kOk;
-      out.candidate = cand.candidate;
-      out.srm_sample = cand.srm_sample;
-      out.release = cand.release;
-      out.ik_iterations = cand.ik_iterations;
-      out.line_W = std::move(cand.line_W);
-      out.line_q = std::move(cand.line_q);
-      out.line_residual = std::move(cand.line_residual);
-      out.p_WR_actual = cand.p_WR_actual;
-      out.t = std::move(cand.t);
-      out.q = std::move(cand.q);
-      out.phase = std::move(cand.phase);
-      out.line_start_step = cand.line_start_step;
-      out.release_step = cand.release_step;
-      out.feasibility = std::move(cand.feasibility);
-      out.limit_ratio = cand.limit_ratio;
+      detail::adopt_candidate(out, std::move(cand));
     }
     if (out.solutions_found >= r.solutions) break;
   }

@@ -19,6 +19,9 @@ double torque_ratio_window(const Model& model, const std::vector<int>& chain_q, 
                            const std::vector<VecX>& q, int k0, int k1, double T_r, int release_step, double gravity,
                            const ActuatorLimits& limits, KinematicsData& data);
 
+// Moves a candidate's line, commands and report into the plan (both methods keep the best).
+void adopt_candidate(ThrowPlan& out, ThrowPlan&& cand);
+
 }  // namespace throwmap::detail
 
 namespace throwmap {
