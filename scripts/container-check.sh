@@ -208,13 +208,14 @@ port=$(python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0));
 base="http://127.0.0.1:$port"
 
 start_server() {   # $1: log file. The image's own entry point and user; loopback only.
+  local log_file=$1   # before `set --` below replaces the positional parameters
   # shellcheck disable=SC2086 # $entry is the image's command, word-split as shlex wrote it
   eval "set -- $entry"
   setsid timeout 3600 buildah run --isolation chroot --user throwmap \
     --volume "$tmp/data:/data" --volume "$tmp/secrets:/run/secrets:ro" \
     --env THROWMAP_HOST=127.0.0.1 --env THROWMAP_PORT="$port" \
     --env THROWMAP_TOKEN_FILE=/run/secrets/throwmap-token \
-    "$ctr" -- "$@" > "$1" 2>&1 &
+    "$ctr" -- "$@" > "$log_file" 2>&1 &
   server_pid=$!
 }
 wait_healthy() {   # up to 120 s
