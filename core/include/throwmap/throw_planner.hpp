@@ -192,7 +192,7 @@ struct ThrowPlan {
   // tried only from those with 30 % to spare).
   double capability_best = 0.0;
   int capability_tried = 0, capability_reached = 0;
-  double line_ms = 0.0, setup_seconds = 0.0;  // setup + velocity phase duration [s]
+  double setup_seconds = 0.0;  // setup + velocity phase duration [s]
   // Commanded trajectory at T_r: time, full q, phase. Row release_step is L_d(release_index).
   std::vector<double> t;
   std::vector<VecX> q;
