@@ -75,12 +75,7 @@ void ThrowPlanner::Impl::plan_executable(ThrowPlan& out, int N, Clock::time_poin
   const bool clocked = r.budget_ms > 0;
 
   // The nominal release (for the style pool and the report when nothing is found).
-  ReleaseRequest rr;
-  rr.p_WT = r.p_WT;
-  rr.p_WR = *r.p_WR;
-  rr.mode = r.launch;
-  rr.pitch = *r.pitch;
-  rr.gravity = r.gravity;
+  const ReleaseRequest rr = nominal_release(r);
   out.release = solve_release_velocity(rr);
   if (!out.release.ok()) {
     out.status = PlanStatus::kReleaseImpossible;

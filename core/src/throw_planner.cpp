@@ -242,6 +242,16 @@ ThrowPlan ThrowPlanner::Impl::plan(const ThrowRequest& in) {
   return out;
 }
 
+ReleaseRequest ThrowPlanner::Impl::nominal_release(const ThrowRequest& r) {
+  ReleaseRequest rr;
+  rr.p_WT = r.p_WT;
+  rr.p_WR = *r.p_WR;
+  rr.mode = r.launch;
+  rr.pitch = *r.pitch;
+  rr.gravity = r.gravity;
+  return rr;
+}
+
 void ThrowPlanner::Impl::finish(ThrowPlan& out) const {
   const ThrowRequest& r = out.request;
   // Where the ball lands at the target's height, from the actual release.
@@ -263,12 +273,7 @@ void ThrowPlanner::Impl::plan_paper(ThrowPlan& out, int N) {
   ThrowRequest& r = out.request;
   const int rel = r.release_index < 0 ? N : r.release_index;
   r.release_index = rel;
-  ReleaseRequest rr;
-  rr.p_WT = r.p_WT;
-  rr.p_WR = *r.p_WR;
-  rr.mode = r.launch;
-  rr.pitch = *r.pitch;
-  rr.gravity = r.gravity;
+  const ReleaseRequest rr = nominal_release(r);
   out.release = solve_release_velocity(rr);
   if (!out.release.ok()) {
     out.status = PlanStatus::kReleaseImpossible;

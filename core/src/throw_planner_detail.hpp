@@ -49,6 +49,8 @@ struct ThrowPlanner::Impl {
   VecX with_chain(VecX q, const VecX& c) const;
 
   ThrowPlan plan(const ThrowRequest& in);
+  // V_e's inputs from a prepared request: target, release point, launch mode, pitch, gravity.
+  static ReleaseRequest nominal_release(const ThrowRequest& r);
   // Validates r, fills its defaults and the plan's bookkeeping fields.
   void prepare(ThrowRequest& r, ThrowPlan& out, int& N);
   void plan_paper(ThrowPlan& out, int N);
