@@ -234,66 +234,78 @@ class MoveItStyleFcl {
   fcl::DynamicAABBTreeCollisionManagerd manager_;
 };
 
-// The fair FCL loop: throwmap's own pair loop and work-saving (incremental FK, per-pair
-// cache keyed by link versions, only the pairs a move made stale, visited in the same
-// hit-rank order, link and primitive bounding spheres, the bounding-capsule pre-test, all
-// on throwmap's bounds), with fcl::collide (exact shapes, no margin) as the narrow phase.
+// The fair FCL loops, with fcl::collide (exact shapes, no margin) as the narrow phase on
+// throwmap's own bounds:
+// - kAllTricks: throwmap's whole traversal (incremental FK, per-pair cache keyed by link
+//   versions, only the pairs a move made stale, the same hit-rank order, link and primitive
+//   bounding spheres tested in a pass of their own, the bounding-capsule pre-test, every
+//   pose and bound computed on first use), so the ratio isolates the narrow phase;
+// - kIssueHarness: the loop issue 15 measured against (the same pose and per-pair cache,
+//   bounding-sphere culling and the capsule pre-test, every checked pair visited in pair
+//   order, the moved links' bounds posed eagerly), i.e. without the traversal work issue
+//   15 added (stale-pair walk, hit-rank order, lazy bounds).
 class FairFclLoop {
  public:
-  explicit FairFclLoop(const CollisionWorld& w) : w_(w.impl()), s_(w.impl()) {
+  enum class Variant { kAllTricks, kIssueHarness };
+  explicit FairFclLoop(const CollisionWorld& w, Variant variant = Variant::kAllTricks)
+      : w_(w.impl()), s_(w.impl()), variant_(variant) {
     for (int l = 0; l < w_.num_links(); ++l)
       for (const Shape& shape : w.link_shapes(l)) geometry_.push_back(bench::FclScene::geometry(shape));
     X_WG_.resize(geometry_.size());
+    X_WG_version_.assign(geometry_.size(), ~std::uint64_t{0});
   }
   bool is_free(const VecX& q) {
-    collision_prepare(w_, q, s_);  // re-poses moved links' bounds (same cost as ours)
-    for (int l = 0; l < w_.num_links(); ++l) {
-      const auto li = static_cast<std::size_t>(l);
-      if (posed_ && !s_.kinematics.moved[li]) continue;
-      const Iso3& X = s_.kinematics.X_WL[li];
-      const LinkGeometry& g = w_.links[li];
-      for (int p = g.prim_begin; p < g.prim_end; ++p)
-        X_WG_[static_cast<std::size_t>(p)] = fcl::Transform3d(X * w_.links[li].shapes[static_cast<std::size_t>(p - g.prim_begin)].X_LG);
+    collision_prepare(w_, q, s_);  // re-poses moved links (same cost as ours)
+    if (variant_ == Variant::kIssueHarness) {
+      for (int l = 0; l < w_.num_links(); ++l) {
+        const auto li = static_cast<std::size_t>(l);
+        if (!s_.kinematics.moved[li] && posed_) continue;
+        const LinkGeometry& g = w_.links[li];
+        for (int p = g.prim_begin; p < g.prim_end; ++p) {
+          const auto pi = static_cast<std::size_t>(p);
+          prim_sphere(w_, s_, pi);
+          prim_capsule(w_, s_, pi);
+          fcl_pose(pi);
+        }
+      }
+      posed_ = true;
     }
-    posed_ = true;
-    // The same traversal as CollisionWorld::is_free: a cached hit whose links stayed put
-    // answers at once, else only the pairs made stale by a move are tested.
-    auto valid = [&](int pi) {
+    auto test = [&](int pi) {
       const auto [a, b] = w_.pairs[static_cast<std::size_t>(pi)];
-      const auto& c = s_.cache[static_cast<std::size_t>(pi)];
-      return c.version_a == s_.version[static_cast<std::size_t>(a)] && c.version_b == s_.version[static_cast<std::size_t>(b)];
+      return pair(a, b);
     };
+    if (variant_ == Variant::kAllTricks) return first_hit_walk(w_, s_, test);
+    // The issue's harness: a cached hit whose links stayed put answers at once, else every
+    // checked pair in pair order, each decided from the cache or by the narrow phase.
     auto& hits = s_.colliding_cached;
-    hits.erase(std::remove_if(hits.begin(), hits.end(), [&](int pi) { return !valid(pi); }), hits.end());
+    hits.erase(std::remove_if(hits.begin(), hits.end(), [&](int pi) { return !pair_cache_valid(w_, s_, pi); }), hits.end());
     if (!hits.empty()) return false;
-    if (4 * s_.stale.size() > w_.pairs.size()) {  // whole-body motion: hit rank order, as ours
-      s_.stale.clear();
-      for (int pi : w_.pairs_by_rank)
-        if (s_.queued[static_cast<std::size_t>(pi)]) s_.stale.push_back(pi);
-    }
-    std::size_t k = 0;
-    bool free = true;
-    for (; k < s_.stale.size() && free; ++k) {
-      const int pi = s_.stale[k];
-      s_.queued[static_cast<std::size_t>(pi)] = 0;
-      if (valid(pi)) continue;
-      const auto [a, b] = w_.pairs[static_cast<std::size_t>(pi)];
-      auto& c = s_.cache[static_cast<std::size_t>(pi)];
-      c.version_a = s_.version[static_cast<std::size_t>(a)];
-      c.version_b = s_.version[static_cast<std::size_t>(b)];
-      c.colliding = pair(a, b);
-      if (c.colliding) {
+    const int np = static_cast<int>(w_.pairs.size());
+    for (int pi = 0; pi < np; ++pi) {
+      if (pair_cache_valid(w_, s_, pi)) continue;  // only "free" stays cached here
+      const bool hit = test(pi);
+      pair_cache_store(w_, s_, pi, hit, false, 0.0);
+      if (hit) {
         hits.push_back(pi);
-        free = false;
+        return false;
       }
     }
-    s_.stale.erase(s_.stale.begin(), s_.stale.begin() + static_cast<std::ptrdiff_t>(k));
-    return free;
+    return true;
   }
 
  private:
   static bool apart(const btVector3& ca, btScalar ra, const btVector3& cb, btScalar rb) {
     return ca.distance2(cb) > (ra + rb) * (ra + rb);
+  }
+  const fcl::Transform3d& fcl_pose(std::size_t p) {
+    const auto l = static_cast<std::size_t>(w_.prims[p].link);
+    if (X_WG_version_[p] != s_.version[l]) {
+      const LinkGeometry& g = w_.links[l];
+      X_WG_[p] = fcl::Transform3d(s_.kinematics.X_WL[l] *
+                                  g.shapes[p - static_cast<std::size_t>(g.prim_begin)].X_LG);
+      X_WG_version_[p] = s_.version[l];
+    }
+    return X_WG_[p];
   }
   bool pair(int a, int b) {
     const auto ia = static_cast<std::size_t>(a), ib = static_cast<std::size_t>(b);
@@ -303,17 +315,20 @@ class FairFclLoop {
     for (int i = ga.prim_begin; i < ga.prim_end; ++i) {
       const auto ii = static_cast<std::size_t>(i);
       const BulletPrim& pa = w_.prims[ii];
-      if (apart(s_.p_WSp[ii], pa.radius, s_.p_WS[ib], gb.radius)) continue;
+      if (apart(prim_sphere(w_, s_, ii), pa.radius, s_.p_WS[ib], gb.radius)) continue;
       for (int j = gb.prim_begin; j < gb.prim_end; ++j) {
         const auto jj = static_cast<std::size_t>(j);
         const BulletPrim& pb = w_.prims[jj];
-        if (apart(s_.p_WSp[ii], pa.radius, s_.p_WSp[jj], pb.radius)) continue;
+        if (apart(s_.p_WSp[ii], pa.radius, prim_sphere(w_, s_, jj), pb.radius)) continue;
+        prim_capsule(w_, s_, ii);
+        prim_capsule(w_, s_, jj);
         btScalar u = 0, v = 0;
         const btScalar r = pa.cap_radius + pb.cap_radius + btScalar(1e-5);
         if (segment_closest(s_.cap_a_W[ii], s_.cap_b_W[ii], s_.cap_a_W[jj], s_.cap_b_W[jj], u, v) > r * r) continue;
         fcl::CollisionRequestd request;
         fcl::CollisionResultd result;
-        if (fcl::collide(geometry_[ii].get(), X_WG_[ii], geometry_[jj].get(), X_WG_[jj], request, result) > 0) return true;
+        if (fcl::collide(geometry_[ii].get(), fcl_pose(ii), geometry_[jj].get(), fcl_pose(jj), request, result) > 0)
+          return true;
       }
     }
     return false;
@@ -321,7 +336,8 @@ class FairFclLoop {
   // Deepest FCL penetration over all checked primitive pairs at the last pose is_free saw
   // (for the poses where FCL and throwmap disagree).
  public:
-  double max_depth() const {
+  double max_depth() {
+    auto pose = [&](std::size_t p) { return fcl_pose(p); };
     double deepest = 0;
     for (const auto& [a, b] : w_.pairs) {
       const LinkGeometry& ga = w_.links[static_cast<std::size_t>(a)];
@@ -331,7 +347,7 @@ class FairFclLoop {
           const auto ii = static_cast<std::size_t>(i), jj = static_cast<std::size_t>(j);
           fcl::CollisionRequestd request(1, true);
           fcl::CollisionResultd result;
-          if (fcl::collide(geometry_[ii].get(), X_WG_[ii], geometry_[jj].get(), X_WG_[jj], request, result) > 0)
+          if (fcl::collide(geometry_[ii].get(), pose(ii), geometry_[jj].get(), pose(jj), request, result) > 0)
             deepest = std::max(deepest, result.getContact(0).penetration_depth);
         }
     }
@@ -343,6 +359,8 @@ class FairFclLoop {
   CollisionScratch::Impl s_;
   std::vector<std::shared_ptr<fcl::CollisionGeometryd>> geometry_;
   std::vector<fcl::Transform3d> X_WG_;
+  std::vector<std::uint64_t> X_WG_version_;
+  Variant variant_;
   bool posed_ = false;
 };
 
@@ -461,8 +479,9 @@ void BM_Peers(benchmark::State& state, bool right_arm) {
   CollisionScratch ours(w), bullet(w), reference(w);
   MoveItStyleFcl moveit(w);
   FairFclLoop fair(w);
-  const char* names[] = {"throwmap", "fcl_moveit", "fcl_fair_loop", "bullet_world"};
-  constexpr int kN = 4;
+  FairFclLoop harness(w, FairFclLoop::Variant::kIssueHarness);
+  const char* names[] = {"throwmap", "fcl_moveit", "fcl_fair_loop", "bullet_world", "fcl_issue_harness"};
+  constexpr int kN = 5;
   std::vector<double> us[kN];
   std::vector<char> verdict[kN];
   for (auto& v : verdict) v.assign(qs.size(), 0);
@@ -486,6 +505,7 @@ void BM_Peers(benchmark::State& state, bool right_arm) {
             case 1: free = moveit.is_free(q); break;
             case 2: free = fair.is_free(q); break;
             case 3: free = w.check_reference(q, bullet).free; break;
+            case 4: free = harness.is_free(q); break;
           }
           const auto t1 = std::chrono::steady_clock::now();
           benchmark::DoNotOptimize(free);
@@ -555,6 +575,19 @@ void BM_ThrowmapLoop(benchmark::State& state, bool right_arm) {
 
 BENCHMARK_CAPTURE(BM_Peers, right_arm, true)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Peers, full_body, false)->Iterations(1)->Unit(benchmark::kMillisecond);
+// Profiling aid for the bound on the fair loop: the same loop with FCL as narrow phase
+// (perf's share of fcl:: and libccd in it is the narrow phase's share p; no narrow phase of
+// ours can be more than 1 / (1 - p) times faster than it).
+void BM_FairFclLoop(benchmark::State& state, bool right_arm) {
+  const CollisionWorld& w = world(CollisionMode::kProxy);
+  const auto qs = poses(right_arm, 10000);
+  FairFclLoop fair(w);
+  std::size_t i = 0, free_count = 0;
+  for (auto _ : state) free_count += fair.is_free(qs[i++ % qs.size()]) ? 1 : 0;
+  state.counters["free_frac"] = static_cast<double>(free_count) / static_cast<double>(i);
+}
+BENCHMARK_CAPTURE(BM_FairFclLoop, right_arm, true);
+BENCHMARK_CAPTURE(BM_FairFclLoop, full_body, false);
 BENCHMARK_CAPTURE(BM_ThrowmapLoop, right_arm, true);
 BENCHMARK_CAPTURE(BM_ThrowmapLoop, full_body, false);
 BENCHMARK_CAPTURE(BM_Throwmap, proxy_right_arm_is_free, CollisionMode::kProxy, true, true)->Iterations(20000);

@@ -82,6 +82,7 @@ BENCHMARK(BM_SrmBuildThrowmap)->Arg(200'000)->Unit(benchmark::kMillisecond)->Use
 void BM_SrmBuild1M(benchmark::State& state) {
   SrmStats s;
   std::size_t kept = 0;
+  (void)hubo();  // load the model and world outside the timed loop
   for (auto _ : state) {
     const SparseReachableMap map = build_srm(hubo().world, right_arm(1'000'000, 7), threads(kThreads), &s);
     kept = map.size();
@@ -97,7 +98,7 @@ void BM_SrmBuild1M(benchmark::State& state) {
   state.counters["kept"] = static_cast<double>(kept);
   state.counters["kept_per_s"] = s.kept_per_second();
 }
-BENCHMARK(BM_SrmBuild1M)->Iterations(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_SrmBuild1M)->Iterations(3)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // Peer: the same sampler, threads, poses and pairs, with FCL 0.7 as the checker.
 class FclChecker final : public SrmChecker {

@@ -68,7 +68,7 @@ std::vector<PairProximity> near_pairs(const CollisionWorld& world, const VecX& q
       const auto ii = static_cast<std::size_t>(i);
       for (int j = gb.prim_begin; j < gb.prim_end; ++j) {
         const auto jj = static_cast<std::size_t>(j);
-        if (spheres_apart(s.p_WSp[ii], w.prims[ii].radius, s.p_WSp[jj], w.prims[jj].radius, cut)) continue;
+        if (spheres_apart(prim_sphere(w, s, ii), w.prims[ii].radius, prim_sphere(w, s, jj), w.prims[jj].radius, cut)) continue;
         PairProximity p;
         closest(w.prims[ii], prim_pose(w, s, ii), w.prims[jj], prim_pose(w, s, jj), p);
         if (p.distance < best.distance) {

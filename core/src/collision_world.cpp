@@ -417,8 +417,12 @@ inline bool spheres_apart(const btVector3& ca, const btVector3& cb, btScalar ext
 
 // Conservative: true only when the bounding capsules of two prims are apart (by more than
 // `extra`), so the prims are too. 1e-5 m of slack absorbs float rounding.
-bool capsules_apart(const CollisionScratch::Impl& s, const BulletPrim& pa, std::size_t a, const BulletPrim& pb,
-                    std::size_t b, btScalar extra = 0) {
+bool capsules_apart(const CollisionWorld::Impl& w, CollisionScratch::Impl& s, std::size_t a, std::size_t b,
+                    btScalar extra = 0) {
+  const BulletPrim& pa = w.prims[a];
+  const BulletPrim& pb = w.prims[b];
+  prim_capsule(w, s, a);
+  prim_capsule(w, s, b);
   const btScalar r = pa.cap_radius + pb.cap_radius + extra + btScalar(1e-5);
   btScalar u = 0, v = 0;
   return segment_closest(s.cap_a_W[a], s.cap_b_W[a], s.cap_a_W[b], s.cap_b_W[b], u, v) > r * r;
@@ -775,9 +779,12 @@ CollisionScratch::Impl::Impl(const CollisionWorld::Impl& w)
       X_WG(w.prims.size(), btTransform::getIdentity()),
       X_WG_version(w.prims.size(), ~std::uint64_t{0}),
       p_WSp(w.prims.size(), btVector3(0, 0, 0)),
+      p_WSp_version(w.prims.size(), ~std::uint64_t{0}),
       cap_a_W(w.prims.size(), btVector3(0, 0, 0)),
       cap_b_W(w.prims.size(), btVector3(0, 0, 0)),
+      cap_version(w.prims.size(), ~std::uint64_t{0}),
       cache(w.pairs.size()),
+      link_dirty(w.links.size(), 0),
       queued(w.pairs.size(), 0) {}
 
 CollisionScratch::CollisionScratch(const CollisionWorld& world)
@@ -804,21 +811,13 @@ void collision_prepare(const CollisionWorld::Impl& w, const VecX& q, CollisionSc
     const LinkGeometry& g = w.links[li];
     if (!g.has_geometry || (s.posed && !s.kinematics.moved[li])) continue;
     ++s.version[li];
-    for (int pi : w.link_pairs[li]) {
-      char& in_queue = s.queued[static_cast<std::size_t>(pi)];
-      if (!in_queue) s.stale.push_back(pi);
-      in_queue = 1;
+    if (!s.link_dirty[li]) {
+      s.link_dirty[li] = 1;
+      s.dirty_links.push_back(l);
     }
     s.X_WL[li] = to_bt(s.kinematics.X_WL[li]);
     s.p_WS[li] = s.X_WL[li](g.p_LS);
     s.p_WS[li].setW(g.radius);
-    for (int p = g.prim_begin; p < g.prim_end; ++p) {
-      const auto pi = static_cast<std::size_t>(p);
-      s.p_WSp[pi] = s.X_WL[li](w.prims[pi].p_LS);
-      s.p_WSp[pi].setW(w.prims[pi].radius);
-      s.cap_a_W[pi] = s.X_WL[li](w.prims[pi].cap_a_L);
-      s.cap_b_W[pi] = s.X_WL[li](w.prims[pi].cap_b_L);
-    }
   }
   s.posed = true;
 }
@@ -834,11 +833,11 @@ bool collision_pair(const CollisionWorld::Impl& w, int pi, bool want_depth, Coll
   bool hit = false;
   for (int i = ga.prim_begin; i < ga.prim_end; ++i) {
     const auto ii = static_cast<std::size_t>(i);
-    if (spheres_apart(s.p_WSp[ii], s.p_WS[ib])) continue;
+    if (spheres_apart(prim_sphere(w, s, ii), s.p_WS[ib])) continue;
     for (int j = gb.prim_begin; j < gb.prim_end; ++j) {
       const auto jj = static_cast<std::size_t>(j);
-      if (spheres_apart(s.p_WSp[ii], s.p_WSp[jj])) continue;
-      if (capsules_apart(s, w.prims[ii], ii, w.prims[jj], jj)) continue;
+      if (spheres_apart(s.p_WSp[ii], prim_sphere(w, s, jj))) continue;
+      if (capsules_apart(w, s, ii, jj)) continue;
       // The verdict comes from the yes/no test in both queries (so is_free and check
       // agree); EPA runs only on overlapping pairs, for the depth.
       const btTransform& X_WA = prim_pose(w, s, ii);
@@ -872,8 +871,8 @@ double collision_pair_distance(const CollisionWorld::Impl& w, int pi, double cut
     const auto ii = static_cast<std::size_t>(i);
     for (int j = gb.prim_begin; j < gb.prim_end; ++j) {
       const auto jj = static_cast<std::size_t>(j);
-      if (spheres_apart(s.p_WSp[ii], s.p_WSp[jj], cut)) continue;
-      if (capsules_apart(s, w.prims[ii], ii, w.prims[jj], jj, cut)) continue;
+      if (spheres_apart(prim_sphere(w, s, ii), prim_sphere(w, s, jj), cut)) continue;
+      if (capsules_apart(w, s, ii, jj, cut)) continue;
       best = std::min(best, convex_distance(w.prims[ii].shape.get(), prim_pose(w, s, ii), w.prims[jj].shape.get(),
                                             prim_pose(w, s, jj), false, s));
     }
@@ -881,95 +880,30 @@ double collision_pair_distance(const CollisionWorld::Impl& w, int pi, double cut
   return best;
 }
 
-namespace {
-bool cache_valid(const CollisionWorld::Impl& w, const CollisionScratch::Impl& s, int pi) {
-  const auto [a, b] = w.pairs[static_cast<std::size_t>(pi)];
-  const auto& c = s.cache[static_cast<std::size_t>(pi)];
-  return c.version_a == s.version[static_cast<std::size_t>(a)] && c.version_b == s.version[static_cast<std::size_t>(b)];
-}
-
-void cache_store(const CollisionWorld::Impl& w, CollisionScratch::Impl& s, int pi, bool colliding, bool has_depth,
-                 double depth) {
-  const auto [a, b] = w.pairs[static_cast<std::size_t>(pi)];
-  auto& c = s.cache[static_cast<std::size_t>(pi)];
-  c.version_a = s.version[static_cast<std::size_t>(a)];
-  c.version_b = s.version[static_cast<std::size_t>(b)];
-  c.colliding = colliding;
-  c.has_depth = has_depth;
-  c.depth = static_cast<float>(depth);
-}
-
-// Drops stale or no-longer-colliding entries; returns true when a valid hit remains.
-bool compact_cached_hits(const CollisionWorld::Impl& w, CollisionScratch::Impl& s) {
-  bool any = false;
-  auto& list = s.colliding_cached;
-  list.erase(std::remove_if(list.begin(), list.end(),
-                            [&](int pi) { return !cache_valid(w, s, pi) || !s.cache[static_cast<std::size_t>(pi)].colliding; }),
-             list.end());
-  any = !list.empty();
-  return any;
-}
-}  // namespace
 
 bool CollisionWorld::is_free(const VecX& q, CollisionScratch& scratch) const {
   const Impl& w = *impl_;
   CollisionScratch::Impl& s = scratch.impl();
   collision_prepare(w, q, s);
-  // A colliding pair whose links both stayed put answers at once.
-  if (compact_cached_hits(w, s)) {
-    ++s.cached_total;
-    return false;
-  }
-  // No valid cached hit remains, so every pair outside `stale` is free; the stale ones
-  // are tested (or found valid, when check computed them since).
-  s.cached_total += w.pairs.size() - s.stale.size();
-  // Most links moved (the first query, whole-body motion): visit in hit rank instead of
-  // link by link.
-  // (At a quarter, right-arm moves paid a walk over all pairs per query: perf put a fifth
-  // of is_free in it during SRM sampling.)
-  if (4 * s.stale.size() > 3 * w.pairs.size()) {
-    s.stale.clear();
-    for (int pi : w.pairs_by_rank)
-      if (s.queued[static_cast<std::size_t>(pi)]) s.stale.push_back(pi);
-  }
-  std::size_t k = 0;
-  bool free = true;
-  for (; k < s.stale.size() && free; ++k) {
-    const int pi = s.stale[k];
-    s.queued[static_cast<std::size_t>(pi)] = 0;
-    if (cache_valid(w, s, pi)) {
-      ++s.cached_total;
-      free = !s.cache[static_cast<std::size_t>(pi)].colliding;
-      continue;
-    }
-    // Most stale pairs end at the links' bounding spheres: tested here, without a call.
-    const auto [a, b] = w.pairs[static_cast<std::size_t>(pi)];
-    if (spheres_apart(s.p_WS[static_cast<std::size_t>(a)], s.p_WS[static_cast<std::size_t>(b)])) {
-      cache_store(w, s, pi, false, true, 0.0);
-      continue;
-    }
+  return first_hit_walk(w, s, [&](int pi) {
     double depth = 0;
-    const bool hit = collision_pair(w, pi, false, s, depth);
-    cache_store(w, s, pi, hit, !hit, depth);
-    if (hit) {
-      s.colliding_cached.push_back(pi);
-      free = false;
-    }
-  }
-  s.stale.erase(s.stale.begin(), s.stale.begin() + static_cast<std::ptrdiff_t>(k));
-  return free;
+    return collision_pair(w, pi, false, s, depth);
+  });
 }
 
 CollisionResult CollisionWorld::check(const VecX& q, CollisionScratch& scratch) const {
   const Impl& w = *impl_;
   CollisionScratch::Impl& s = scratch.impl();
   collision_prepare(w, q, s);
-  compact_cached_hits(w, s);
+  auto& hits = s.colliding_cached;  // drop entries no longer valid hits
+  hits.erase(std::remove_if(hits.begin(), hits.end(),
+                            [&](int pi) { return !pair_cache_valid(w, s, pi) || !s.cache[static_cast<std::size_t>(pi)].colliding; }),
+             hits.end());
   CollisionResult result;
   const int np = static_cast<int>(w.pairs.size());
   for (int pi = 0; pi < np; ++pi) {
     auto& c = s.cache[static_cast<std::size_t>(pi)];
-    const bool valid = cache_valid(w, s, pi);
+    const bool valid = pair_cache_valid(w, s, pi);
     if (valid && (!c.colliding || c.has_depth)) {
       ++result.pairs_cached;
       ++s.cached_total;
@@ -977,7 +911,7 @@ CollisionResult CollisionWorld::check(const VecX& q, CollisionScratch& scratch) 
       double depth = 0;
       const bool hit = collision_pair(w, pi, true, s, depth);
       ++result.pairs_tested;
-      cache_store(w, s, pi, hit, true, depth);
+      pair_cache_store(w, s, pi, hit, true, depth);
       if (hit && !valid) s.colliding_cached.push_back(pi);
     }
     if (c.colliding) {

@@ -7,6 +7,7 @@
 #include <BulletCollision/NarrowPhaseCollision/btGjkEpaPenetrationDepthSolver.h>
 #include <BulletCollision/NarrowPhaseCollision/btVoronoiSimplexSolver.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <memory>
 #include <mutex>
@@ -91,8 +92,13 @@ struct CollisionScratch::Impl {
   std::vector<btVector3> p_WS;      // link bounding-sphere centres, world
   std::vector<btTransform> X_WG;    // prims: posed on first use (prim_pose), most are culled before
   std::vector<std::uint64_t> X_WG_version;  // link version X_WG was computed at
+  // Prim bounds, also posed on first use (prim_sphere, prim_capsule): a right-arm query
+  // reaches few prims past the links' spheres, and posing every prim of every moved link
+  // cost a tenth of SRM sampling.
   std::vector<btVector3> p_WSp;     // prim bounding-sphere centres, world
+  std::vector<std::uint64_t> p_WSp_version;
   std::vector<btVector3> cap_a_W, cap_b_W;  // prim bounding-capsule segments, world
+  std::vector<std::uint64_t> cap_version;
 
   struct PairCache {
     std::uint64_t version_a = ~std::uint64_t{0};
@@ -103,10 +109,14 @@ struct CollisionScratch::Impl {
   };
   std::vector<PairCache> cache;       // per checked pair
   std::vector<int> colliding_cached;  // pair indices whose cached verdict was "colliding"
-  // Pairs whose cache may be stale (a link moved since they were computed), each once:
-  // is_free visits only these, and keeps the ones a first hit left untested.
+  // What is_free must look at: the pairs of the links moved since its last walk (each link
+  // once) and the pairs a first hit left untested (`stale`, each once). Every other pair
+  // has a valid cached "free".
+  std::vector<int> dirty_links;
+  std::vector<char> link_dirty;  // per link: in `dirty_links`
   std::vector<int> stale;
-  std::vector<char> queued;  // per pair: in `stale`
+  std::vector<char> queued;  // per pair: in `stale` or `near`
+  std::vector<int> near;     // the walk's pairs whose links' bounding spheres overlap
   std::uint64_t cached_total = 0;
 
   btVoronoiSimplexSolver simplex;
@@ -122,6 +132,115 @@ inline const btTransform& prim_pose(const CollisionWorld::Impl& w, CollisionScra
     s.X_WG_version[p] = s.version[l];
   }
   return s.X_WG[p];
+}
+
+// Bounding sphere of prim p (centre, radius in w) at the prepared pose.
+inline const btVector3& prim_sphere(const CollisionWorld::Impl& w, CollisionScratch::Impl& s, std::size_t p) {
+  const auto l = static_cast<std::size_t>(w.prims[p].link);
+  if (s.p_WSp_version[p] != s.version[l]) {
+    s.p_WSp[p] = s.X_WL[l](w.prims[p].p_LS);
+    s.p_WSp[p].setW(w.prims[p].radius);
+    s.p_WSp_version[p] = s.version[l];
+  }
+  return s.p_WSp[p];
+}
+
+// Bounding-capsule segment of prim p at the prepared pose (ends in cap_a_W, cap_b_W).
+inline void prim_capsule(const CollisionWorld::Impl& w, CollisionScratch::Impl& s, std::size_t p) {
+  const auto l = static_cast<std::size_t>(w.prims[p].link);
+  if (s.cap_version[p] != s.version[l]) {
+    s.cap_a_W[p] = s.X_WL[l](w.prims[p].cap_a_L);
+    s.cap_b_W[p] = s.X_WL[l](w.prims[p].cap_b_L);
+    s.cap_version[p] = s.version[l];
+  }
+}
+
+// ---- is_free's traversal (also the benchmarks' fair FCL loop, with FCL deciding pairs) ----
+
+inline bool pair_cache_valid(const CollisionWorld::Impl& w, const CollisionScratch::Impl& s, int pi) {
+  const auto [a, b] = w.pairs[static_cast<std::size_t>(pi)];
+  const auto& c = s.cache[static_cast<std::size_t>(pi)];
+  return c.version_a == s.version[static_cast<std::size_t>(a)] && c.version_b == s.version[static_cast<std::size_t>(b)];
+}
+
+inline void pair_cache_store(const CollisionWorld::Impl& w, CollisionScratch::Impl& s, int pi, bool colliding,
+                             bool has_depth, double depth) {
+  const auto [a, b] = w.pairs[static_cast<std::size_t>(pi)];
+  auto& c = s.cache[static_cast<std::size_t>(pi)];
+  c.version_a = s.version[static_cast<std::size_t>(a)];
+  c.version_b = s.version[static_cast<std::size_t>(b)];
+  c.colliding = colliding;
+  c.has_depth = has_depth;
+  c.depth = static_cast<float>(depth);
+}
+
+// Cached hits first (a colliding pair whose links stayed put answers at once); then the
+// pairs of the moved links and those a first hit left untested. Whole-body moves (most of
+// them collide, a likely hit comes within the first few pairs) go in hit-rank order; the
+// others in two passes: the links' bounding spheres in a tight loop without calls (most
+// pairs end there; apart is free and not cached, as a pair leaves the walk only for its
+// links to move again), then the survivors in order until the first hit, which leaves
+// the rest for the next walk. `pair_hits(pi)` decides a pair at the prepared pose.
+template <class PairHits>
+bool first_hit_walk(const CollisionWorld::Impl& w, CollisionScratch::Impl& s, PairHits&& pair_hits) {
+  auto& hits = s.colliding_cached;
+  hits.erase(std::remove_if(hits.begin(), hits.end(),
+                            [&](int pi) { return !pair_cache_valid(w, s, pi) || !s.cache[static_cast<std::size_t>(pi)].colliding; }),
+             hits.end());
+  if (!hits.empty()) {
+    ++s.cached_total;
+    return false;
+  }
+  auto decide = [&](int pi) {
+    s.queued[static_cast<std::size_t>(pi)] = 0;
+    if (pair_cache_valid(w, s, pi)) {  // check() computed it since
+      ++s.cached_total;
+      return s.cache[static_cast<std::size_t>(pi)].colliding;
+    }
+    const bool hit = pair_hits(pi);
+    pair_cache_store(w, s, pi, hit, !hit, 0.0);
+    if (hit) hits.push_back(pi);
+    return hit;
+  };
+  std::size_t candidates = s.stale.size();  // pairs of two moved links count twice
+  for (const int l : s.dirty_links) candidates += w.link_pairs[static_cast<std::size_t>(l)].size();
+  s.cached_total += w.pairs.size() - std::min(candidates, w.pairs.size());
+  std::size_t k = 0;
+  bool free = true;
+  if (4 * candidates > 3 * w.pairs.size()) {
+    for (const int l : s.dirty_links) {
+      s.link_dirty[static_cast<std::size_t>(l)] = 0;
+      for (const int pi : w.link_pairs[static_cast<std::size_t>(l)]) s.queued[static_cast<std::size_t>(pi)] = 1;
+    }
+    s.dirty_links.clear();
+    s.stale.clear();
+    for (const int pi : w.pairs_by_rank)
+      if (s.queued[static_cast<std::size_t>(pi)]) s.stale.push_back(pi);
+    while (k < s.stale.size() && free) free = !decide(s.stale[k++]);
+    s.stale.erase(s.stale.begin(), s.stale.begin() + static_cast<std::ptrdiff_t>(k));
+    return free;
+  }
+  auto& near = s.near;
+  near.clear();
+  auto cull = [&](int pi) {
+    const auto [a, b] = w.pairs[static_cast<std::size_t>(pi)];
+    const btVector3& ca = s.p_WS[static_cast<std::size_t>(a)];
+    const btVector3& cb = s.p_WS[static_cast<std::size_t>(b)];
+    const btScalar r = ca.w() + cb.w();
+    const bool apart = ca.distance2(cb) > r * r;
+    s.queued[static_cast<std::size_t>(pi)] = apart ? 0 : 1;
+    if (!apart) near.push_back(pi);
+  };
+  for (const int pi : s.stale) cull(pi);
+  for (const int l : s.dirty_links) {
+    s.link_dirty[static_cast<std::size_t>(l)] = 0;
+    for (const int pi : w.link_pairs[static_cast<std::size_t>(l)])
+      if (!s.queued[static_cast<std::size_t>(pi)]) cull(pi);  // (an apart pair of two moved links is culled twice)
+  }
+  s.dirty_links.clear();
+  while (k < near.size() && free) free = !decide(near[k++]);
+  s.stale.assign(near.begin() + static_cast<std::ptrdiff_t>(k), near.end());
+  return free;
 }
 
 // Internal queries (shared with the ACM sampler).

@@ -1,5 +1,6 @@
 #include "throwmap/kinematics.hpp"
 
+#include <cmath>
 #include <limits>
 
 #include "throwmap/error.hpp"
@@ -24,6 +25,28 @@ Iso3 joint_motion(const Joint& joint, double q) {
 
 namespace {
 
+// X <- X * R(axis, q) in place. For a coordinate axis (as most URDF joints have) the
+// rotation mixes two columns of X's rotation: col_a' = c col_a + s col_b,
+// col_b' = -s col_a + c col_b, with (a, b) the axes after k cyclically; a quarter of
+// FK's cost in SRM sampling went to AngleAxis and the general 3x3 product.
+void rotate_about_axis(Iso3& X, const Vec3& axis, double q) {
+  int k = -1;
+  for (int i = 0; i < 3; ++i) {
+    if (axis[(i + 1) % 3] == 0.0 && axis[(i + 2) % 3] == 0.0 && std::abs(axis[i]) == 1.0) k = i;
+  }
+  if (k < 0) {
+    X.linear() = X.linear() * Eigen::AngleAxisd(q, axis).toRotationMatrix();
+    return;
+  }
+  const double angle = axis[k] > 0 ? q : -q;
+  const double c = std::cos(angle), s = std::sin(angle);
+  const int a = (k + 1) % 3, b = (k + 2) % 3;
+  const Vec3 col_a = X.linear().col(a);
+  const Vec3 col_b = X.linear().col(b);
+  X.linear().col(a) = c * col_a + s * col_b;
+  X.linear().col(b) = c * col_b - s * col_a;
+}
+
 void update(const Model& model, const VecX& q, KinematicsData& data, bool force) {
   TM_ASSERT(q.size() == model.nq());
   TM_ASSERT(data.X_WL.size() == model.links.size());
@@ -41,7 +64,14 @@ void update(const Model& model, const VecX& q, KinematicsData& data, bool force)
     if (!moved) continue;
     // X_WC = X_WP * X_PJ * X_JC(q); links are topologically ordered so X_WP is current.
     const double qi = joint.q_index >= 0 ? q[joint.q_index] : 0.0;
-    data.X_WL[i] = data.X_WL[parent] * joint.X_PJ * joint_motion(joint, qi);
+    Iso3& X_WC = data.X_WL[i];
+    X_WC = data.X_WL[parent] * joint.X_PJ;
+    switch (joint.type) {
+      case JointType::kRevolute:
+      case JointType::kContinuous: rotate_about_axis(X_WC, joint.axis, qi); break;
+      case JointType::kPrismatic: X_WC.translation() += X_WC.linear() * (qi * joint.axis); break;
+      case JointType::kFixed: break;
+    }
   }
   data.q_last = q;
 }

@@ -59,6 +59,43 @@ TEST(Kinematics, HandComputedArmPoses) {
   EXPECT_NEAR((link_pos(m, d, "slider") - Vec3(0, 0.4, 0)).norm(), 0, 1e-12);
 }
 
+// FK takes a shortcut for coordinate axes (two columns mixed); the oracle is the textbook
+// product X_WP * X_PJ * AngleAxis(q, axis) over every axis kind: +x, -y, +z, -z and a skew one.
+constexpr const char* kAxes = R"(<robot name="axes">
+  <link name="base"/><link name="a"/><link name="b"/><link name="c"/><link name="d"/><link name="e"/>
+  <joint name="ja" type="revolute"><parent link="base"/><child link="a"/><origin xyz="0.1 0 0.2" rpy="0.3 -0.2 0.7"/>
+    <axis xyz="1 0 0"/><limit lower="-3" upper="3" velocity="1" effort="1"/></joint>
+  <joint name="jb" type="revolute"><parent link="a"/><child link="b"/><origin xyz="0 0.2 0.1" rpy="-0.5 0.1 0"/>
+    <axis xyz="0 -1 0"/><limit lower="-3" upper="3" velocity="1" effort="1"/></joint>
+  <joint name="jc" type="revolute"><parent link="b"/><child link="c"/><origin xyz="0.3 0 0"/>
+    <axis xyz="0 0 1"/><limit lower="-3" upper="3" velocity="1" effort="1"/></joint>
+  <joint name="jd" type="continuous"><parent link="c"/><child link="d"/><origin xyz="0 0 0.15" rpy="1 0 0"/>
+    <axis xyz="0 0 -1"/></joint>
+  <joint name="je" type="revolute"><parent link="d"/><child link="e"/><origin xyz="0.05 0.05 0"/>
+    <axis xyz="0.48 -0.6 0.64"/><limit lower="-3" upper="3" velocity="1" effort="1"/></joint>
+</robot>)";
+
+TEST(Kinematics, EveryAxisKindMatchesTheAngleAxisProduct) {
+  const Model m = load_model_from_string(kAxes, ".");
+  ASSERT_EQ(m.nq(), 5);
+  KinematicsData d(m);
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-3, 3);
+  for (int trial = 0; trial < 50; ++trial) {
+    VecX q(5);
+    for (int i = 0; i < 5; ++i) q[i] = u(rng);
+    forward_kinematics(m, q, d);
+    std::vector<Iso3> X_WL(m.links.size(), Iso3::Identity());
+    for (std::size_t i = 1; i < m.links.size(); ++i) {
+      const Joint& j = m.joints[static_cast<std::size_t>(m.links[i].parent_joint)];
+      Iso3 R = Iso3::Identity();
+      R.linear() = Eigen::AngleAxisd(q[j.q_index], j.axis.normalized()).toRotationMatrix();
+      X_WL[i] = X_WL[static_cast<std::size_t>(m.links[i].parent_link)] * j.X_PJ * R;
+      EXPECT_LT((d.X_WL[i].matrix() - X_WL[i].matrix()).cwiseAbs().maxCoeff(), 1e-12) << m.links[i].name;
+    }
+  }
+}
+
 TEST(Kinematics, HuboRightArmRaisedForward) {
   // Negative RSP raises the right arm forward (facts: joint_sign). The wrist centre
   // rotates about the shoulder-pitch axis through (0, -0.1425, 0):
