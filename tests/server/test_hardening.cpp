@@ -212,6 +212,10 @@ TEST(Connections, OneClientAddressHoldsAtMostItsShare) {
   for (int i = 0; i < 3; ++i) {
     clients.push_back(std::make_unique<HttpClient>(s.port()));
     EXPECT_EQ(clients.back()->request(verb::get, "/api/health").status, 200);
+    // The server marks a session idle after its reply is written, which on a loaded
+    // machine may come after the client has read it: space the requests so "oldest idle"
+    // is clients[0] for certain.
+    std::this_thread::sleep_for(50ms);
   }
   // A fourth connection from the same address takes the place of its oldest idle one.
   HttpClient fourth(s.port());
