@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <cstring>
 #include <memory>
+#include <stdexcept>
+#include <vector>
 
 #include "srm_detail.hpp"
 #include "throwmap/atomic_file.hpp"
@@ -335,6 +337,57 @@ SparseReachableMap load_srm(const std::filesystem::path& path) {
   sum.update(map.q_active.data(), map.q_active.size() * sizeof(float));
   if (sum.final() != stored) throw InputError(what, "payload checksum mismatch (corrupted file)");
   return map;
+}
+
+SrmFileReader::SrmFileReader(const std::filesystem::path& path) : path_(path) {
+  const std::string what = describe(path);
+  File file;
+  std::uint32_t hb = 0;
+  info_ = open_and_read_header(path, file, hb);
+  payload_offset_ = kPrefixBytes + hb + 8;
+  // The payload checksum, streamed: the bytes are read once here and again per piece
+  // (from the page cache), instead of held.
+  constexpr std::size_t kPiece = 1 << 20;
+  std::vector<char> buf(kPiece);
+  Checksum sum;
+  std::uint64_t left = payload_bytes(info_);
+  while (left > 0) {
+    const std::size_t n = static_cast<std::size_t>(std::min<std::uint64_t>(left, kPiece));
+    if (std::fread(buf.data(), 1, n, file.get()) != n) throw InputError(what, "truncated payload");
+    sum.update(buf.data(), n);
+    left -= n;
+  }
+  std::uint64_t stored = 0;
+  if (std::fread(&stored, 8, 1, file.get()) != 1) throw InputError(what, "truncated payload");
+  if (sum.final() != stored) throw InputError(what, "payload checksum mismatch (corrupted file)");
+  file_ = file.release();
+}
+
+SrmFileReader::~SrmFileReader() {
+  if (file_) std::fclose(file_);
+}
+
+void SrmFileReader::read_at(std::uint64_t offset, void* out, std::size_t bytes) {
+  if (bytes == 0) return;
+  // The file was whole when opened; failing now is the disk's or another process's doing.
+  if (fseeko(file_, static_cast<off_t>(offset), SEEK_SET) != 0 || std::fread(out, 1, bytes, file_) != bytes)
+    throw std::runtime_error(describe(path_) + ": cannot read back its checked payload: " + std::strerror(errno));
+}
+
+SparseReachableMap SrmFileReader::rows(std::uint64_t begin, std::uint64_t n) {
+  begin = std::min(begin, info_.kept);
+  n = std::min(n, info_.kept - begin);
+  const std::size_t dof = info_.header.dof();
+  SparseReachableMap piece;
+  piece.header = info_.header;
+  piece.rejected_collision = info_.rejected_collision;
+  piece.p_BE.resize(3 * n);
+  piece.q_active.resize(dof * n);
+  // Positions are one block (3 floats per row), joint values the next (dof per row).
+  read_at(payload_offset_ + 12 * begin, piece.p_BE.data(), piece.p_BE.size() * sizeof(float));
+  read_at(payload_offset_ + 12 * info_.kept + 4 * dof * begin, piece.q_active.data(),
+          piece.q_active.size() * sizeof(float));
+  return piece;
 }
 
 void save_srm(const SparseReachableMap& map, const std::filesystem::path& path) {

@@ -34,6 +34,17 @@ class LruCache {
     return value;
   }
 
+  // The cached value, or null: nothing is loaded.
+  std::shared_ptr<const T> find(const std::string& id) {
+    std::lock_guard lock(mutex_);
+    for (auto it = entries_.begin(); it != entries_.end(); ++it)
+      if (it->first == id) {
+        entries_.splice(entries_.begin(), entries_, it);
+        return it->second;
+      }
+    return nullptr;
+  }
+
   void forget(const std::string& id) {
     std::lock_guard lock(mutex_);
     entries_.remove_if([&](const auto& e) { return e.first == id; });

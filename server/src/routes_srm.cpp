@@ -152,6 +152,39 @@ class CsvSource final : public BodySource {
   std::size_t next_ = 0;
 };
 
+// points.csv of a map not in memory: read from its file a piece at a time (SrmFileReader
+// checked the whole file when it opened), so each slow reader holds one piece, not the map.
+class CsvFileSource final : public BodySource {
+ public:
+  explicit CsvFileSource(std::unique_ptr<SrmFileReader> reader) : reader_(std::move(reader)) {}
+  bool next(std::string& out) override {
+    constexpr std::uint64_t kRows = 16384;
+    const SparseReachableMap piece = reader_->rows(next_, kRows);
+    std::string text = srm_csv(piece);
+    if (next_ > 0) text.erase(0, text.find('\n') + 1);
+    out += text;
+    next_ += piece.size();
+    return next_ < reader_->size();
+  }
+
+ private:
+  std::unique_ptr<SrmFileReader> reader_;
+  std::uint64_t next_ = 0;
+};
+
+std::unique_ptr<SrmFileReader> open_stored_map(JobManager& jobs, const std::string& id) {
+  const auto path = jobs.artifact(id, "map.srm");
+  if (!path) throw ApiError(404, "not_found", "the map file of '" + id + "' is missing", "id");
+  try {
+    return std::make_unique<SrmFileReader>(*path);
+  } catch (const std::bad_alloc&) {
+    throw;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "throwmap-server: map %s does not read back: %s\n", id.c_str(), e.what());
+    throw data_corrupt("the map file of '" + id + "' does not read back");
+  }
+}
+
 // points.ply in pieces: core's header, then kRows vertices at a time, coloured over the
 // range of the whole measure (computed once per map and colour, shared by the readers).
 class PlySource final : public BodySource {
@@ -312,9 +345,13 @@ void add_srm_routes(App& app, Router& r) {
   r.add(Method::kGet, "/api/srm/{id}/points.csv", "The map as CSV: x, y, z and the active joint values",
         [&app, cache](Request& req) {
           const JobInfo info = require_map(app, req, true);
-          const auto map = cached_map(*cache, app.jobs(), info.id);
           Response res = Response::bytes({}, "text/csv; charset=utf-8");
-          res.stream = std::make_shared<CsvSource>(map);  // written as it is sent: 5M rows are ~460 MB
+          // Written as it is sent (5M rows are ~460 MB): from the decoded map when a plan,
+          // slice or PLY has it in memory, else from the file, without decoding it all.
+          if (const auto map = cache->find(info.id))
+            res.stream = std::make_shared<CsvSource>(map);
+          else
+            res.stream = std::make_shared<CsvFileSource>(open_stored_map(app.jobs(), info.id));
           res.headers.emplace_back("Content-Disposition", "attachment; filename=\"srm-" + info.id + ".csv\"");
           return res;
         });

@@ -114,6 +114,47 @@ TEST(SrmFile, CorruptionIsDetected) {
   EXPECT_THROW(deserialize_srm(bytes + "x"), InputError);
 }
 
+TEST(SrmFileReader, PiecesAreTheLoadedMapsRows) {
+  const fs::path dir = temp_dir("reader");
+  const fs::path path = dir / "m.srm";
+  save_srm(small_map(), path);
+  const SparseReachableMap whole = load_srm(path);
+  SrmFileReader reader(path);
+  ASSERT_EQ(reader.size(), whole.size());
+  EXPECT_EQ(reader.info().header.request_key(), whole.header.request_key());
+  // Pieces of a size that does not divide the map, a piece past the end, an empty one.
+  std::vector<float> p, q;
+  for (std::uint64_t begin = 0; begin < whole.size(); begin += 777) {
+    const SparseReachableMap piece = reader.rows(begin, 777);
+    EXPECT_EQ(piece.header.dof(), whole.header.dof());
+    p.insert(p.end(), piece.p_BE.begin(), piece.p_BE.end());
+    q.insert(q.end(), piece.q_active.begin(), piece.q_active.end());
+  }
+  EXPECT_EQ(p, whole.p_BE);
+  EXPECT_EQ(q, whole.q_active);
+  EXPECT_EQ(reader.rows(whole.size(), 10).size(), 0u);
+  EXPECT_EQ(reader.rows(whole.size() - 1, 10).size(), 1u);
+  fs::remove_all(dir);
+}
+
+TEST(SrmFileReader, RefusesWhatLoadSrmRefuses) {
+  const fs::path dir = temp_dir("reader_bad");
+  const std::string bytes = serialize_srm(small_map());
+  std::string bad = bytes;
+  bad[bad.size() - 20] = static_cast<char>(bad[bad.size() - 20] ^ 1);  // in the joint values
+  write_bytes(dir / "flipped.srm", bad);
+  try {
+    SrmFileReader reader(dir / "flipped.srm");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("checksum"), std::string::npos) << e.what();
+  }
+  write_bytes(dir / "short.srm", bytes.substr(0, bytes.size() - 9));
+  EXPECT_THROW(SrmFileReader(dir / "short.srm"), InputError);
+  EXPECT_THROW(SrmFileReader(dir / "missing.srm"), InputError);
+  fs::remove_all(dir);
+}
+
 TEST(SrmFile, ForeignFilesAreRejectedClearly) {
   auto message = [](const std::string& bytes) {
     try {

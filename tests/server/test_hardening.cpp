@@ -303,6 +303,12 @@ TEST(NonBlocking, PointsCsvIsStreamedAndEqualsCoresExport) {
   EXPECT_EQ(r.body, srm_csv(map));
   EXPECT_TRUE(r.keep_alive);
   EXPECT_EQ(c.request(verb::get, "/api/health").status, 200);  // the connection goes on
+  // That read came from the file; once a slice has the map decoded in memory, the CSV comes
+  // from there: the same bytes.
+  ASSERT_EQ(c.request(verb::get, "/api/srm/" + id + "/slice?axis=z&min=-1&max=1").status, 200);
+  const auto again = c.request(verb::get, "/api/srm/" + id + "/points.csv");
+  ASSERT_EQ(again.status, 200);
+  EXPECT_EQ(again.body, r.body);
 }
 
 // ---- 4. Jobs: retention, crash safety, cancellation ----------------------------------
@@ -568,6 +574,16 @@ TEST_F(CorruptData, ATruncatedMapIsDataCorruptWithoutAPath) {
     EXPECT_EQ(r.body.find(dir_.path().string()), std::string::npos) << r.body;
     EXPECT_TRUE(e["field"].is_null()) << r.body;
   }
+}
+
+TEST_F(CorruptData, AFlippedBitInTheMapIsDataCorruptBeforeAnyRowIsSent) {
+  const auto p = dir_.path() / "jobs" / id_ / "map.srm";
+  std::string bytes = read_file_bytes(p);
+  bytes[bytes.size() - 12] = static_cast<char>(bytes[bytes.size() - 12] ^ 4);  // the last joint value
+  write_file_atomic(p, bytes);
+  App app(test::arm_config(dir_.path()));
+  const auto e = expect_error(get(app, "/api/srm/" + id_ + "/points.csv"), 500);
+  EXPECT_EQ(e["error"], "data_corrupt");
 }
 
 TEST_F(CorruptData, ATruncatedPointBufferIsNotServed) {
