@@ -179,10 +179,11 @@ PY
     n="$(curl -sf "$base/api/srm/$id" | python3 -c 'import json,sys; print(json.load(sys.stdin)["result"]["points"])')"
     idle="$(rss_kb)"
     echo "map has $n points; RSS idle after the build: $idle kB"
-    # One full-speed read first: it loads the map into the server's cache (shared by readers).
+    # One full-speed read first (the map is not decoded into memory for a CSV: each read
+    # streams from the file; a plan, slice or PLY would have cached it).
     curl -s -o /dev/null -w "  one full read: %{http_code} %{size_download} bytes in %{time_total} s\n" "$base/api/srm/$id/points.csv"
     cached="$(rss_kb)"
-    echo "  RSS with the map cached: $cached kB"
+    echo "  RSS after one full read: $cached kB"
     curls=()
     for _ in $(seq "$readers"); do
       curl -s -o /dev/null --limit-rate "$rate" "$base/api/srm/$id/points.csv" &
@@ -199,7 +200,7 @@ PY
     done
     kill "${curls[@]}" 2>/dev/null || true
     wait "${curls[@]}" 2>/dev/null || true
-    echo "  $readers readers at $rate/s: peak RSS $peak kB = $(( (peak - idle) / 1024 )) MB above idle, $(( (peak - cached) / 1024 )) MB above the cached map"
+    echo "  $readers readers at $rate/s: peak RSS $peak kB = $(( (peak - idle) / 1024 )) MB above idle, $(( (peak - cached) / 1024 )) MB above the RSS after one full read"
     ;;
   *) echo "load_check: unknown mode $mode" >&2; exit 2 ;;
 esac
