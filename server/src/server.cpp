@@ -10,10 +10,13 @@
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 #include <boost/beast/version.hpp>
+#include <sched.h>
 #include <sys/resource.h>
+#include <sys/syscall.h>
 #include <unistd.h>
 
 #include <atomic>
+#include <cstdint>
 #include <cstdio>
 #include <latch>
 #include <list>
@@ -723,6 +726,32 @@ Server::~Server() = default;
 
 std::uint16_t Server::port() const { return impl_->acceptor.local_endpoint().port(); }
 
+namespace {
+// I/O threads ask for a short time slice: under EEVDF (Linux 6.12 and later) a waking task
+// with a shorter slice gets the earlier deadline and preempts a running one with a longer
+// slice, so a request that arrives while jobs and plans fill the cores waits about 0.1 ms
+// for its thread instead of a default 3 ms slice of theirs. Older kernels ignore the field;
+// no privilege is needed, and a failure leaves the default.
+struct SchedAttr {  // the kernel's struct sched_attr (its header clashes with glibc's sched.h)
+  std::uint32_t size;
+  std::uint32_t sched_policy;
+  std::uint64_t sched_flags;
+  std::int32_t sched_nice;
+  std::uint32_t sched_priority;
+  std::uint64_t sched_runtime;
+  std::uint64_t sched_deadline;
+  std::uint64_t sched_period;
+};
+
+void ask_short_slice() {
+  SchedAttr a{};
+  a.size = sizeof a;
+  a.sched_policy = SCHED_OTHER;
+  a.sched_runtime = 100'000;  // [ns], the kernel's minimum custom slice
+  (void)::syscall(SYS_sched_setattr, 0, &a, 0);
+}
+}  // namespace
+
 void Server::run() {
   auto& im = *impl_;
   if (im.config.handle_signals) {
@@ -734,7 +763,12 @@ void Server::run() {
   }
   net::post(im.acceptor.get_executor(), [&im] { im.do_accept(); });
   std::vector<std::thread> threads;
-  for (int i = 1; i < im.config.threads; ++i) threads.emplace_back([&im] { im.ioc.run(); });
+  for (int i = 1; i < im.config.threads; ++i)
+    threads.emplace_back([&im] {
+      ask_short_slice();
+      im.ioc.run();
+    });
+  ask_short_slice();
   im.ioc.run();
   for (auto& t : threads) t.join();
   im.workers.join();  // handlers in flight finish (their responses go nowhere now)
