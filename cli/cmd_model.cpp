@@ -1,4 +1,4 @@
-// `throwmap model info | check | acm`: what the model holds, how well its proxies cover
+// `throwmap model info | check | acm | profile`: what the model holds, how well its proxies cover
 // the shells, and sampling the allowed-collision matrix.
 #include <algorithm>
 #include <cmath>
@@ -133,6 +133,7 @@ void run_check(const GlobalOptions& global, const CheckArgs& args) {
                      {"vertices", c.vertices},
                      {"inside", c.inside},
                      {"fraction", c.fraction},
+                     {"fraction_with_parent", c.fraction_with_parent()},
                      {"proxies", c.proxies},
                      {"worst_outside_m", c.worst_outside}});
     if (!c.full()) {
@@ -148,7 +149,11 @@ void run_check(const GlobalOptions& global, const CheckArgs& args) {
                  {"mode", to_string(options.mode)},
                  {"inflation", options.inflation},
                  {"margin", options.margin},
-                 {"coverage", {{"fraction", coverage.fraction()}, {"vertices", coverage.vertices}, {"links", links}}},
+                 {"coverage",
+                  {{"fraction", coverage.fraction()},
+                   {"fraction_with_parent", coverage.fraction_with_parent()},
+                   {"vertices", coverage.vertices},
+                   {"links", links}}},
                  {"short_links", shortfalls},
                  {"acm", {{"samples", acm.samples}, {"seed", acm.seed}, {"mode", acm.mode}, {"by_reason", acm_stats}}},
                  {"checked_pairs", world.checked_pairs().size()}};
@@ -167,7 +172,8 @@ void run_check(const GlobalOptions& global, const CheckArgs& args) {
                   100.0 * c.fraction, c.proxies, 1000.0 * c.worst_outside);
     os << line;
   }
-  std::snprintf(line, sizeof line, "  total: %.3f%% of %zu vertices\n", 100.0 * coverage.fraction(), coverage.vertices);
+  std::snprintf(line, sizeof line, "  total: %.3f%% of %zu vertices (%.3f%% inside a link's or its parent's proxies)\n",
+                100.0 * coverage.fraction(), coverage.vertices, 100.0 * coverage.fraction_with_parent());
   os << line;
   if (shortfalls.empty()) {
     os << "every shell is fully inside its proxies\n";
@@ -206,6 +212,16 @@ void run_acm(const GlobalOptions& global, const AcmArgs& args) {
   std::cerr << "\n";
 }
 
+// The profile in use (read with --robot, or derived), every field written out to edit.
+void run_profile(const GlobalOptions& global, const std::string& out) {
+  const SelectedRobot& robot = load_selected_robot(global);
+  write_output(out, robot_profile_json(robot.profile, robot.model));
+  std::cerr << "throwmap: profile of " << robot.model.name << ": " << robot.profile.chains.size() << " arm chain(s)";
+  for (const ArmChain& c : robot.profile.chains) std::cerr << " " << c.name << "=" << c.base << "->" << c.tip;
+  std::cerr << ", rest pose (" << robot.profile.rest_source << "), floor z = " << robot.profile.floor_z << " m ("
+            << robot.profile.floor_source << "), actuators from " << robot.profile.actuators_source << "\n";
+}
+
 }  // namespace
 
 void register_model_commands(CLI::App& app, GlobalOptions& global) {
@@ -236,6 +252,12 @@ void register_model_commands(CLI::App& app, GlobalOptions& global) {
   a->add_option("--inflation", acm->inflation, "Proxy volume inflation");
   a->add_option("--near-margin", acm->near_margin, "Pairs ever closer than this [m] stay checked");
   a->callback([&global, acm] { run_acm(global, *acm); });
+
+  auto profile_out = std::make_shared<std::string>();
+  CLI::App* prof = model->add_subcommand(
+      "profile", "Write the robot profile (chains, rest pose, floor, support polygon, actuators) for --robot");
+  prof->add_option("--out", *profile_out, "Output file (default stdout)");
+  prof->callback([&global, profile_out] { run_profile(global, *profile_out); });
 }
 
 }  // namespace throwmap::cli

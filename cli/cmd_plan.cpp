@@ -1,10 +1,14 @@
-// `throwmap plan`: a throw request (JSON file, stdin or --preset paper) in, the plan as
-// JSON out (+ --csv for the commanded joint trajectory). Builds the right-arm SRM it
-// needs, or takes it from --srm-cache.
+// `throwmap plan`: a throw request (JSON file, stdin, inline or --preset paper) in, the plan
+// as JSON out (+ --csv for the commanded joint trajectory). Builds the SRM of the chain it
+// needs (the robot profile's first arm unless --chain-base / --chain-tip say otherwise),
+// takes it from --srm-cache, or plans on a map file (--srm).
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <iostream>
 #include <iterator>
+#include <map>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -12,6 +16,8 @@
 #include "commands.hpp"
 #include "throwmap/error.hpp"
 #include "throwmap/srm_cache.hpp"
+#include "throwmap/srm_diagnosis.hpp"
+#include "throwmap/srm_file.hpp"
 #include "throwmap/throw_plan_json.hpp"
 #include "throwmap/throw_planner.hpp"
 
@@ -28,52 +34,119 @@ struct PlanCliOptions {
   std::string csv;
   std::string acm;
   std::string srm_cache;
-  std::string chain_tip = "rightHandGrasp";
+  std::string srm_file;
+  std::string chain_base;  // empty: the profile's (the tree's) base for the tip
+  std::string chain_tip;   // empty: the profile's first arm (the Hubo: rightHandGrasp)
+  std::string static_json;
   std::uint64_t srm_samples = 100000;
   std::uint64_t srm_seed = 1;
 };
 
+// --request: a file, '-' for stdin, or the JSON itself when it starts with '{'.
+std::string request_text(const std::string& arg) {
+  const auto first = arg.find_first_not_of(" \t\r\n");
+  if (first != std::string::npos && arg[first] == '{') return arg;
+  if (arg == "-") return std::string(std::istreambuf_iterator<char>(std::cin), {});
+  std::ifstream in(arg);
+  if (!in) throw InputError("--request", "cannot open '" + arg + "'");
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+std::map<std::string, double> static_values(const std::string& text) {
+  std::map<std::string, double> out;
+  if (text.empty()) return out;
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const json::exception& e) {
+    throw InputError("--static", std::string("not valid JSON: ") + e.what());
+  }
+  if (!j.is_object()) throw InputError("--static", "expected an object {\"JOINT\": value, ...}");
+  for (const auto& [name, value] : j.items()) {
+    if (!value.is_number()) throw InputError("--static", "value of '" + name + "' must be a number");
+    out[name] = value.get<double>();
+  }
+  return out;
+}
+
 void run_plan(const PlanCliOptions& o, const GlobalOptions& global) {
-  const Model& model = load_selected_model(global);
+  const SelectedRobot& robot = load_selected_robot(global);
+  const Model& model = robot.model;
   ThrowRequest base;
   if (!o.preset.empty()) {
     base = preset_request(o.preset, "--preset");
   }
   ThrowRequest request = base;
   if (!o.request_path.empty()) {
-    std::string text;
-    if (o.request_path == "-") {
-      text.assign(std::istreambuf_iterator<char>(std::cin), {});
-    } else {
-      std::ifstream in(o.request_path);
-      if (!in) throw InputError("--request", "cannot open '" + o.request_path + "'");
-      text.assign(std::istreambuf_iterator<char>(in), {});
-    }
     json j;
     try {
-      j = json::parse(text);
+      j = json::parse(request_text(o.request_path));
     } catch (const json::exception& e) {
       throw InputError("--request", std::string("not valid JSON: ") + e.what());
     }
-    request = throw_request_from_json(j, model, base);
+    ThrowRequestLimits limits;
+    limits.floor_z = robot.profile.floor_z;
+    request = throw_request_from_json(j, model, base, limits);
   } else if (o.preset.empty()) {
-    throw InputError("plan", "give --request FILE (or '-') or --preset paper|paper-executable");
+    throw InputError("plan", "give --request FILE (or '-' or the JSON) or --preset paper|paper-executable");
   }
-  CollisionWorld world(model, CollisionOptions{}, select_acm(model, o.acm));
-  const auto chain = make_chain(model, "Torso", o.chain_tip);
-  SrmRequest sr;
-  sr.chain_base = model.links[static_cast<std::size_t>(chain.base_link)].name;
-  sr.chain_tip = o.chain_tip;
-  for (int j : chain.joints) sr.active_joints.push_back(model.joints[static_cast<std::size_t>(j)].name);
-  sr.samples = o.srm_samples;
-  sr.seed = o.srm_seed;
-  SrmBuildOptions bo;
-  bo.threads = global.threads;
-  const SparseReachableMap map =
-      o.srm_cache.empty() ? build_srm(world, sr, bo) : build_srm_cached(world, sr, SrmCache(o.srm_cache), bo);
+  SparseReachableMap map;
+  std::optional<CollisionWorld> world_storage;
+  if (!o.srm_file.empty()) {
+    if (!o.chain_base.empty() || !o.chain_tip.empty() || !o.static_json.empty())
+      throw InputError("--srm", "a map file carries its chain and static joints: drop --chain-base, --chain-tip, --static");
+    map = load_srm(o.srm_file);
+    if (map.header.model_hash != model.hash())
+      throw InputError("--srm", "'" + o.srm_file + "' was built for model hash " + hash_to_hex(map.header.model_hash) +
+                                    ", not this model's " + hash_to_hex(model.hash()));
+    CollisionOptions co;
+    co.mode = map.header.mode;
+    co.inflation = map.header.inflation;
+    co.margin = map.header.margin;
+    co.mesh_fit = map.header.mesh_fit;
+    world_storage.emplace(model, co, robot_acm(robot, o.acm, co.mode));
+  } else {
+    world_storage.emplace(model, CollisionOptions{}, robot_acm(robot, o.acm, CollisionMode::kProxy));
+    const ArmChain arm = select_chain(robot, o.chain_base, o.chain_tip);
+    SrmRequest sr;
+    sr.chain_base = arm.base;
+    sr.chain_tip = arm.tip;
+    sr.static_values = static_values(o.static_json);
+    sr.samples = o.srm_samples;
+    sr.seed = o.srm_seed;
+    try {
+      const auto chain = make_chain(model, arm.base, arm.tip);
+      for (int jn : chain.joints) sr.active_joints.push_back(model.joints[static_cast<std::size_t>(jn)].name);
+    } catch (const InputError& e) {
+      throw InputError(o.chain_base.empty() ? "--chain-tip" : "--chain-base/--chain-tip", e.rule());
+    }
+    SrmBuildOptions bo;
+    bo.threads = global.threads;
+    try {
+      map = o.srm_cache.empty() ? build_srm(*world_storage, sr, bo)
+                                : build_srm_cached(*world_storage, sr, SrmCache(o.srm_cache), bo);
+    } catch (const InputError& e) {
+      if (e.field() == "static_values") throw InputError("--static", e.rule());
+      throw;
+    }
+  }
+  const CollisionWorld& world = *world_storage;
+  for (const std::string& w : srm_warnings(world, map)) std::cerr << "throwmap: warning: " << w << "\n";
+  if (map.size() == 0) {
+    // Nothing to plan on: the plan is a failed job, not a crash.
+    throw InputError("srm", "the map has no collision-free sample (see the warnings above)");
+  }
+  // The initial pose: the rest pose, with the map's static joints (--static, a map file's)
+  // unless the request gives one.
+  if (request.q_initial.size() == 0) {
+    const SrmBinding b = bind_srm(model, map.header);
+    request.q_initial = model.home_configuration();
+    for (int i = 0; i < model.nq(); ++i)
+      if (std::find(b.active_q.begin(), b.active_q.end(), i) == b.active_q.end()) request.q_initial[i] = b.q_template[i];
+  }
   const SrmIndex index(map, SrmIndexKind::kVoxelHash);
-  ThrowPlanner planner(world, map, index, default_actuator_limits(model));
-  const ThrowPlan plan = planner.plan(request);
+  ThrowPlanner planner(world, map, index, robot.profile.actuators);
+  ThrowPlan plan = planner.plan(request);
   write_output(o.out, to_json(plan, model).dump(2));
   if (!o.csv.empty()) write_output(o.csv, trajectory_csv(plan), "--csv");
   if (plan.status != PlanStatus::kOk) report_failed_outcome(std::string("plan status ") + to_string(plan.status));
@@ -88,11 +161,16 @@ void register_plan_command(CLI::App& app, GlobalOptions& global) {
   cmd->add_option("--preset", o->preset, "Start from a preset request: 'paper' (section III, the published method) or 'paper-executable' (same throw, executable method)");
   cmd->add_option("--out", o->out, "Plan JSON output (default stdout)");
   cmd->add_option("--csv", o->csv, "Also write the commanded joint trajectory as CSV");
-  cmd->add_option("--acm", o->acm, "Allowed-collision matrix JSON (default: the shipped acm.json)");
+  cmd->add_option("--acm", o->acm, "Allowed-collision matrix JSON (default: the profile's: acm.json beside the URDF, "
+                                   "else sampled once and cached)");
+  cmd->add_option("--srm", o->srm_file, "Plan on this map file (`throwmap srm build --out`) instead of building one");
   cmd->add_option("--srm-cache", o->srm_cache, "SRM cache directory (reuse / store the map)");
   cmd->add_option("--srm-samples", o->srm_samples, "SRM samples")->check(CLI::Range(std::uint64_t{1}, kMaxSrmSamples));
   cmd->add_option("--srm-seed", o->srm_seed, "SRM seed");
-  cmd->add_option("--tip", o->chain_tip, "Chain tip link (the ball's centre)");
+  cmd->add_option("--chain-base", o->chain_base, "Chain base link (default: where the tip's arm meets the torso)");
+  cmd->add_option("--chain-tip,--tip", o->chain_tip, "Chain tip link, the ball at its origin (default: the profile's first arm)");
+  cmd->add_option("--static", o->static_json,
+                  "Values of joints off the chain as JSON {\"JOINT\": value}; unlisted ones hold the rest pose");
   cmd->callback([o, &global] { run_plan(*o, global); });
 }
 

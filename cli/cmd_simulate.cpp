@@ -99,9 +99,12 @@ CommandTrajectory read_commands(const Model& model, const std::string& text) {
 }
 
 void run(const SimulateArgs& a, const GlobalOptions& global) {
-  const Model& model = load_selected_model(global);
+  const SelectedRobot& robot = load_selected_robot(global);
+  const Model& model = robot.model;
   const CommandTrajectory tr = read_commands(model, read_file(a.plan));
   SimulationOptions o;
+  // The robot stands on its own floor (the profile's), where the landing is measured.
+  o.floor_z = robot.profile.floor_z;
   o.dt = number("--dt", a.dt);
   if (!a.interpolation.empty()) o.interpolation = interpolation_from_string(a.interpolation);
   o.implicit_velocity_loop = !a.explicit_loop;
@@ -117,7 +120,7 @@ void run(const SimulateArgs& a, const GlobalOptions& global) {
   o.time_cap = number("--time-cap", a.time_cap);
   o.record_every = static_cast<int>(integer("--record-every", a.record_every));
   const ActuatorLimits limits =
-      a.actuators.empty() ? default_actuator_limits(model) : load_actuator_limits(model, a.actuators);
+      a.actuators.empty() ? robot.profile.actuators : load_actuator_limits(model, a.actuators);
   if (!a.kp.empty() || !a.kd.empty()) {
     // Start from the default gains, then apply the flags.
     SimulationOptions probe = o;
@@ -140,7 +143,8 @@ void run(const SimulateArgs& a, const GlobalOptions& global) {
                   {"implicit_velocity_loop", o.implicit_velocity_loop},
                   {"drag_coefficient", o.drag_coefficient},
                   {"ball_radius", o.ball_radius},
-                  {"ball_mass", o.ball_mass}};
+                  {"ball_mass", o.ball_mass},
+                  {"floor_z", o.floor_z}};
   const long runs = integer("--monte-carlo", a.monte_carlo);
   if (runs > 0) {
     MonteCarloOptions mc;
@@ -202,7 +206,7 @@ void register_simulate_command(CLI::App& app, GlobalOptions& global) {
   cmd->add_flag("--no-armature", args->no_armature, "Leave the rotors' reflected inertia out");
   cmd->add_flag("--no-shutdown", args->no_shutdown, "Report over-torque as events only, never switch a joint off");
   cmd->add_option("--actuators", args->actuators,
-                  "Actuator sidecar JSON (default: the actuators.json beside the model's URDF)");
+                  "Actuator sidecar JSON (default: the profile's: actuators.json beside the URDF, else the URDF's limits)");
   cmd->add_flag("--series", args->series, "Include the joint time series in the JSON too");
   cmd->add_option("--out", args->out, "Result JSON (default stdout)");
   cmd->add_option("--csv", args->csv, "Time series CSV");

@@ -15,6 +15,7 @@
 #include "throwmap/error.hpp"
 #include "throwmap/sparse_reachable_map.hpp"
 #include "throwmap/srm_cache.hpp"
+#include "throwmap/srm_diagnosis.hpp"
 #include "throwmap/srm_export.hpp"
 #include "throwmap/srm_file.hpp"
 
@@ -25,8 +26,8 @@ namespace {
 using nlohmann::json;
 
 struct BuildArgs {
-  std::string chain_base = "Torso";
-  std::string chain_tip = "rightHandGrasp";
+  std::string chain_base;  // empty: the profile's / the tree's base for the tip
+  std::string chain_tip;   // empty: the profile's first arm
   std::string tip_point;
   std::vector<std::string> active;
   std::string static_json;
@@ -118,10 +119,11 @@ class ProgressBar {
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
 };
 
-SrmRequest make_request(const BuildArgs& a) {
+SrmRequest make_request(const BuildArgs& a, const SelectedRobot& robot) {
   SrmRequest r;
-  r.chain_base = a.chain_base;
-  r.chain_tip = a.chain_tip;
+  const ArmChain arm = select_chain(robot, a.chain_base, a.chain_tip);
+  r.chain_base = arm.base;
+  r.chain_tip = arm.tip;
   if (!a.tip_point.empty()) {
     std::vector<double> v;
     std::stringstream ss(a.tip_point);
@@ -164,26 +166,10 @@ void print_build_summary(const SparseReachableMap& map, const SrmStats& stats, b
   std::cout << out.str();
 }
 
-// An empty map almost always means a pair that never moves is in contact (a missing ACM).
-void warn_empty(const CollisionWorld& world, const SparseReachableMap& map) {
-  const Model& model = world.model();
-  CollisionScratch scratch(world);
-  const CollisionResult r = world.check(bind_srm(model, map.header).q_template, scratch);
-  std::cerr << "throwmap: warning: every sample collided";
-  if (r.free) {
-    std::cerr << "\n";
-    return;
-  }
-  std::cerr << "; with the active joints at 0 these pairs touch:";
-  for (std::size_t i = 0; i < r.contacts.size() && i < 8; ++i)
-    std::cerr << " " << model.links[static_cast<std::size_t>(r.contacts[i].link_a)].name << "-"
-              << model.links[static_cast<std::size_t>(r.contacts[i].link_b)].name;
-  std::cerr << (r.contacts.size() > 8 ? " ..." : "") << " (allow them in the ACM: --acm, `throwmap model acm`)\n";
-}
-
 void run_build(const GlobalOptions& global, const BuildArgs& a) {
   if (a.out.empty() && a.cache_dir.empty()) throw InputError("--out", "give --out FILE and/or --cache-dir DIR");
-  const SrmRequest request = make_request(a);
+  const SelectedRobot& robot = load_selected_robot(global);
+  const SrmRequest request = make_request(a, robot);
   CollisionOptions options;
   try {
     options.mode = collision_mode_from_string(a.mode);
@@ -192,8 +178,7 @@ void run_build(const GlobalOptions& global, const BuildArgs& a) {
   }
   options.inflation = parse_double("--inflation", a.inflation);
   if (options.inflation < 0 || options.inflation > 1) throw InputError("--inflation", "must be in [0, 1]");
-  const Model& model = load_selected_model(global);
-  const CollisionWorld world(model, options, select_acm(model, a.acm, options.mode));
+  const CollisionWorld world(robot.model, options, robot_acm(robot, a.acm, options.mode));
   ProgressBar bar("srm build");
   SrmBuildOptions build;
   build.threads = global.threads;
@@ -213,14 +198,18 @@ void run_build(const GlobalOptions& global, const BuildArgs& a) {
   } catch (const InputError& e) {
     rethrow_as_flag(e);
   }
-  if (map.size() == 0) warn_empty(world, map);
+  // Empty or degenerate maps: a warning naming the pairs that rejected most samples.
+  const std::vector<std::string> warnings = srm_warnings(world, map);
+  for (const std::string& w : warnings) std::cerr << "throwmap: warning: " << w << "\n";
   if (!a.out.empty()) {
     save_srm(map, a.out);
     where = where.empty() ? a.out : where + " and " + a.out;
   }
-  if (a.json)
-    write_output("", srm_summary_json(map));
-  else
+  if (a.json) {
+    json summary = json::parse(srm_summary_json(map));
+    summary["warnings"] = warnings;
+    write_output("", summary.dump(2));
+  } else
     print_build_summary(map, stats, hit, where);
 }
 
@@ -299,8 +288,9 @@ void register_srm_commands(CLI::App& app, GlobalOptions& global) {
 
   auto b = std::make_shared<BuildArgs>();
   CLI::App* build = srm->add_subcommand("build", "Sample a map (progress on a terminal's stderr)");
-  build->add_option("--chain-base", b->chain_base, "Base link of the chain; positions are in its frame")->capture_default_str();
-  build->add_option("--chain-tip", b->chain_tip, "End-effector link")->capture_default_str();
+  build->add_option("--chain-base", b->chain_base,
+                    "Base link of the chain; positions are in its frame (default: where the tip's arm meets the torso)");
+  build->add_option("--chain-tip", b->chain_tip, "End-effector link (default: the profile's first arm)");
   build->add_option("--tip-point", b->tip_point, "End-effector point in the tip link frame: x,y,z [m] (default 0,0,0)");
   build->add_option("--active", b->active, "Sampled joints, comma-separated (default: the chain's movable joints)")
       ->delimiter(',');
@@ -309,7 +299,7 @@ void register_srm_commands(CLI::App& app, GlobalOptions& global) {
   build->add_option("--seed", b->seed, "Random seed")->capture_default_str();
   build->add_option("--mode", b->mode, "Collision geometry: proxy | mesh")->capture_default_str();
   build->add_option("--inflation", b->inflation, "Proxy volume inflation (0.05 = 5%)")->capture_default_str();
-  build->add_option("--acm", b->acm, "ACM file (default: acm.json next to the URDF)");
+  build->add_option("--acm", b->acm, "ACM file (default: the profile's: acm.json next to the URDF, else sampled and cached)");
   build->add_option("--out", b->out, "Write the map here (atomically)");
   build->add_option("--cache-dir", b->cache_dir, "Reuse or store the map in this directory, keyed by the request");
   build->add_flag("--json", b->json, "Print the JSON summary instead of text");

@@ -10,17 +10,37 @@
 #include <string>
 
 #include "throwmap/model.hpp"
+#include "throwmap/robot_profile.hpp"
 
 namespace throwmap::cli {
 
-// Options shared by all subcommands.
+// Options shared by all subcommands (accepted before or after the subcommand).
 struct GlobalOptions {
   std::string model_path;  // URDF; empty = the embedded Hubo KHR-4
   int threads = 0;         // 0 = all cores
+  std::string robot_path;  // robot profile JSON; empty = derived (robot_profile.hpp)
+  std::string floating_base = "fix";  // fix | refuse
+  std::string cache_dir;   // --acm-cache: sampled ACMs; empty = default_cache_dir()
 };
 
-// Loads the model named by the global options (once per process).
+// Loads the model named by the global options (once per process). A floating base held
+// fixed is said once on stderr.
 const Model& load_selected_model(const GlobalOptions& global);
+
+// The model with its profile (once per process): the profile file of --robot, or derived;
+// the model's home pose is the profile's rest pose. Profile warnings go to stderr once.
+struct SelectedRobot {
+  const Model& model;
+  const RobotProfile& profile;
+  ProfileOptions options;
+};
+const SelectedRobot& load_selected_robot(const GlobalOptions& global);
+// The ACM for a world in `mode`: `acm_path` when given, else the profile's (profile_acm:
+// sampled and cached on first use); what was done is said on stderr.
+AllowedCollisionMatrix robot_acm(const SelectedRobot& robot, const std::string& acm_path, CollisionMode mode);
+// The chain for --chain-base / --chain-tip (either may be empty): the profile's chain for
+// the tip (or its first chain), the base derived from the tree when only the tip is given.
+ArmChain select_chain(const SelectedRobot& robot, const std::string& base, const std::string& tip);
 
 void register_model_commands(CLI::App& app, GlobalOptions& global);
 void register_collide_command(CLI::App& app, GlobalOptions& global);

@@ -8,15 +8,79 @@
 #include "commands.hpp"
 #include "throwmap/atomic_file.hpp"
 #include "throwmap/error.hpp"
+#include "throwmap/allowed_collision_matrix.hpp"
 #include "throwmap/model_loader.hpp"
 #include "throwmap/server/serve_command.hpp"
 
 namespace throwmap::cli {
 
-const Model& load_selected_model(const GlobalOptions& global) {
-  static const Model model =
-      load_model(global.model_path.empty() ? hubo_urdf_path() : std::filesystem::path(global.model_path));
+namespace {
+Model load_model_once(const GlobalOptions& global) {
+  ModelLoadOptions options;
+  if (global.floating_base == "refuse")
+    options.floating_base = FloatingBase::kRefuse;
+  else if (global.floating_base != "fix")
+    throw InputError("--floating-base", "must be fix or refuse, got '" + global.floating_base + "'");
+  Model model =
+      load_model(global.model_path.empty() ? hubo_urdf_path() : std::filesystem::path(global.model_path), options);
+  for (const std::string& j : model.fixed_floating_joints)
+    std::cerr << "throwmap: note: floating joint '" << j
+              << "' is held fixed at its origin (the robot stands at its rest pose); --floating-base refuse refuses it\n";
   return model;
+}
+}  // namespace
+
+const Model& load_selected_model(const GlobalOptions& global) {
+  static const Model model = load_model_once(global);
+  return model;
+}
+
+const SelectedRobot& load_selected_robot(const GlobalOptions& global) {
+  static const ProfileOptions options = [&] {
+    ProfileOptions o;
+    o.cache_dir = global.cache_dir.empty() ? default_cache_dir() : std::filesystem::path(global.cache_dir);
+    o.threads = global.threads;
+    return o;
+  }();
+  static const RobotProfile profile = [&] {
+    const Model& raw = load_selected_model(global);
+    RobotProfile p = load_robot_profile(raw, global.robot_path, options);
+    for (const std::string& n : p.notes) std::cerr << "throwmap: " << n << "\n";
+    for (const std::string& w : p.warnings) std::cerr << "throwmap: warning: " << w << "\n";
+    return p;
+  }();
+  static const Model model = with_profile(load_selected_model(global), profile);
+  static const SelectedRobot robot{model, profile, options};
+  return robot;
+}
+
+AllowedCollisionMatrix robot_acm(const SelectedRobot& robot, const std::string& acm_path, CollisionMode mode) {
+  if (!acm_path.empty()) {
+    AllowedCollisionMatrix acm = load_acm(robot.model, acm_path, robot.model.hash());
+    if (!acm.mode.empty() && acm.mode != to_string(mode))
+      std::cerr << "throwmap: warning: --acm " << acm_path << " was sampled in " << acm.mode << " mode, used for "
+                << to_string(mode) << " mode\n";
+    return acm;
+  }
+  std::string note;
+  AllowedCollisionMatrix acm = profile_acm(robot.model, robot.profile, mode, robot.options, &note);
+  if (!note.empty()) std::cerr << "throwmap: " << note << "\n";
+  return acm;
+}
+
+ArmChain select_chain(const SelectedRobot& robot, const std::string& base, const std::string& tip) {
+  ArmChain c;
+  if (auto known = robot.profile.chain_for_tip(tip)) {
+    c = *known;
+  } else if (!tip.empty()) {
+    c.name = tip;
+    c.tip = tip;
+    c.base = derive_chain_base(robot.model, tip, "--chain-tip");
+  } else {
+    throw InputError("--chain-tip", "no arm was found in the model's tree: give --chain-tip (and --chain-base)");
+  }
+  if (!base.empty()) c.base = base;
+  return c;
 }
 
 void write_output(const std::string& path, const std::string& text, const std::string& field) {
@@ -56,19 +120,15 @@ constexpr const char* kExitCodeHelp =
     "whose ball did not land or whose run went non-finite); 2 usage error or bad input (unknown or\n"
     "misplaced option, value out of range, missing required option, unreadable or malformed input,\n"
     "unwritable output); 69 rendering unavailable (no EGL / gnuplot / ffmpeg); 70 internal error.\n"
-    "Global options (--model, --threads) go before the subcommand: throwmap --threads 2 plan ...";
+    "Global options (--model, --robot, --threads, --floating-base, --acm-cache) go before or after the subcommand.";
 
 // Every CLI11 parse error is a usage error (CLI11's own codes are 100+); help and version are
-// successes. A global option after the subcommand lands here too, so say where it goes.
+// successes. The one place CLI11's parse errors are mapped.
 int usage_exit(const CLI::App& app, const CLI::ParseError& e) {
   if (e.get_exit_code() == static_cast<int>(CLI::ExitCodes::Success)) return app.exit(e);
   // CLI::RuntimeError carries a deliberate exit code (throwmap serve's).
   if (dynamic_cast<const CLI::RuntimeError*>(&e) != nullptr) return e.get_exit_code();
   std::cerr << "throwmap: usage error: " << e.what() << "\n";
-  const std::string what = e.what();
-  if (dynamic_cast<const CLI::ExtrasError*>(&e) != nullptr &&
-      (what.find("--threads") != std::string::npos || what.find("--model") != std::string::npos))
-    std::cerr << "throwmap: --model and --threads go before the subcommand, e.g. throwmap --threads 2 plan ...\n";
   std::cerr << "Run with --help for more information.\n";
   return kExitUsage;
 }
@@ -83,6 +143,15 @@ int main(int argc, char** argv) {
   cli::GlobalOptions global;
   app.add_option("--model", global.model_path, "URDF of the robot (default: the embedded Hubo KHR-4)");
   app.add_option("--threads", global.threads, "Worker threads (0 = all cores)")->check(CLI::Range(0, 256));
+  app.add_option("--robot", global.robot_path,
+                 "Robot profile JSON (chains, rest pose, floor, actuators, ACM; `throwmap model profile` writes one); "
+                 "default: derived from the model");
+  app.add_option("--floating-base", global.floating_base,
+                 "A URDF floating joint: fix (held at its origin, the default) or refuse");
+  app.add_option("--acm-cache", global.cache_dir,
+                 "Where sampled ACMs are cached (default $THROWMAP_CACHE_DIR, $XDG_CACHE_HOME/throwmap or ~/.cache/throwmap)");
+  // Global options are accepted after the subcommand too (subcommands inherit this).
+  app.fallthrough();
   cli::register_model_commands(app, global);
   cli::register_collide_command(app, global);
   cli::register_srm_commands(app, global);

@@ -43,14 +43,19 @@ ActuatorLimits load_actuator_limits(const Model& model, const std::filesystem::p
   } catch (const nlohmann::json::exception& e) {
     throw InputError(sidecar.string(), std::string("not valid JSON: ") + e.what());
   }
-  if (!j.is_object()) throw InputError(sidecar.string(), "must be a JSON object");
-  const nlohmann::json& joints = j.contains("joints") ? j["joints"] : j;
-  if (!joints.is_object()) throw InputError(sidecar.string() + " joints", "must be an object");
-  ActuatorLimits a = urdf_actuator_limits(model);
+  ActuatorLimits a = actuator_limits_from_json(model, j, sidecar.string());
   a.sidecar_path = sidecar.string();
+  return a;
+}
+
+ActuatorLimits actuator_limits_from_json(const Model& model, const nlohmann::json& j, const std::string& where_from) {
+  if (!j.is_object()) throw InputError(where_from, "must be a JSON object");
+  const nlohmann::json& joints = j.contains("joints") ? j["joints"] : j;
+  if (!joints.is_object()) throw InputError(where_from + " joints", "must be an object");
+  ActuatorLimits a = urdf_actuator_limits(model);
   auto number = [&](const nlohmann::json& v, const std::string& where) {
     if (!v.is_number() || !std::isfinite(v.get<double>()) || v.get<double>() < 0)
-      throw InputError(sidecar.string() + " " + where, "must be a finite number >= 0");
+      throw InputError(where_from + " " + where, "must be a finite number >= 0");
     return v.get<double>();
   };
   if (j.contains("shutdown_window_s")) a.shutdown_window_s = number(j["shutdown_window_s"], "shutdown_window_s");

@@ -135,7 +135,7 @@ Iso3 to_iso(const urdf::Pose& pose) {
 
 // urdfdom accepts some broken input silently (NaN origins, unknown geometry): a first
 // pass over the XML names the element before urdfdom sees it.
-void prevalidate(const std::string& xml, const std::string& file) {
+void prevalidate(const std::string& xml, const std::string& file, const ModelLoadOptions& options) {
   TiXmlDocument doc;
   doc.Parse(xml.c_str());
   if (doc.Error()) {
@@ -173,8 +173,11 @@ void prevalidate(const std::string& xml, const std::string& file) {
     if (!type) throw InputError(where, "has no type");
     if (!kJointTypes.count(type)) {
       const std::string t = type;
-      if (t == "floating" || t == "planar")
-        throw InputError(where, "type '" + t + "' is not supported (fixed-base robots only)");
+      if (t == "floating" && options.floating_base == FloatingBase::kFix) continue;  // fixed in add_joint
+      if (t == "floating")
+        throw InputError(where, "type 'floating' is refused (--floating-base refuse); the default fixes the base at "
+                                "the joint's origin");
+      if (t == "planar") throw InputError(where, "type 'planar' is not supported (fixed-base robots only)");
       throw InputError(where, "unknown joint type '" + t + "' (revolute, continuous, prismatic or fixed)");
     }
     check_origin(j, where);
@@ -317,7 +320,7 @@ int add_link(const urdf::Link& ul, int parent_joint, Context& ctx, Model& model)
 }
 
 // Appends the joint (child link filled in by add_link) and gives movable ones a q index.
-int add_joint(const urdf::Joint& uj, int parent_link, Model& model) {
+int add_joint(const urdf::Joint& uj, int parent_link, const ModelLoadOptions& options, Model& model) {
   Joint j;
   j.name = uj.name;
   j.parent_link = parent_link;
@@ -328,6 +331,12 @@ int add_joint(const urdf::Joint& uj, int parent_link, Model& model) {
     case urdf::Joint::CONTINUOUS: j.type = JointType::kContinuous; break;
     case urdf::Joint::PRISMATIC: j.type = JointType::kPrismatic; break;
     case urdf::Joint::FIXED: j.type = JointType::kFixed; break;
+    case urdf::Joint::FLOATING:
+      // A floating base held where the URDF puts it: the robot stands fixed at its rest pose.
+      if (options.floating_base != FloatingBase::kFix) throw InputError(jname, "type 'floating' is refused");
+      j.type = JointType::kFixed;
+      model.fixed_floating_joints.push_back(uj.name);
+      break;
     default: throw InputError(jname, "joint type not supported (fixed-base robots only)");
   }
   if (j.movable()) {
@@ -372,7 +381,7 @@ Model build(const urdf::ModelInterface& u, Context& ctx, const std::string& sour
     stack.pop_back();
     const urdf::LinkConstSharedPtr child = u.getLink(uj->child_link_name);
     if (!child) throw InputError("joint '" + uj->name + "'", "child link '" + uj->child_link_name + "' does not exist");
-    const int joint_index = add_joint(*uj, parent_link, model);
+    const int joint_index = add_joint(*uj, parent_link, *ctx.options, model);
     const int link_index = add_link(*child, joint_index, ctx, model);
     push_children(*child, link_index);
   }
@@ -410,7 +419,7 @@ void load_named_poses(const fs::path& file, Model& model) {
 
 Model load_from_xml(const std::string& xml, const fs::path& base_dir, const std::string& source,
                     const ModelLoadOptions& options) {
-  prevalidate(xml, source);
+  prevalidate(xml, source, options);
   const urdf::ModelInterfaceSharedPtr u = urdf::parseURDF(xml);
   if (!u)
     throw InputError("file '" + source + "'",

@@ -68,6 +68,16 @@ CoverageReport proxy_coverage(const CollisionWorld& proxy_world, double tol) {
     c.link = l;
     c.name = link.name;
     c.proxies = proxies.size();
+    // The parent's proxies in this link's frame at the zero pose (X_PL = the joint origin).
+    const std::vector<Shape>* parent_proxies = link.parent_link >= 0 ? &proxy_world.link_shapes(link.parent_link) : nullptr;
+    const Iso3 X_PL = link.parent_joint >= 0 ? model.joints[static_cast<std::size_t>(link.parent_joint)].X_PJ : Iso3::Identity();
+    auto in_parent = [&](const Vec3& p_L) {
+      if (!parent_proxies) return false;
+      const Vec3 p_P = X_PL * p_L;
+      for (const Shape& proxy : *parent_proxies)
+        if (point_in_shape(proxy, p_P, tol)) return true;
+      return false;
+    };
     for (const Shape& visual : link.visuals) {
       if (visual.type != ShapeType::kMesh || !visual.mesh) continue;
       for (const Eigen::Vector3f& v : visual.mesh->vertices) {
@@ -81,8 +91,10 @@ CoverageReport proxy_coverage(const CollisionWorld& proxy_world, double tol) {
           }
         if (in) {
           ++c.inside;
+          ++c.inside_with_parent;
           continue;
         }
+        if (in_parent(p_L)) ++c.inside_with_parent;
         double nearest = std::numeric_limits<double>::infinity();
         for (const Shape& proxy : proxies) nearest = std::min(nearest, distance_outside(proxy, p_L));
         c.worst_outside = std::max(c.worst_outside, std::isfinite(nearest) ? nearest : 0.0);
@@ -92,6 +104,7 @@ CoverageReport proxy_coverage(const CollisionWorld& proxy_world, double tol) {
     c.fraction = c.vertices == 0 ? 1.0 : static_cast<double>(c.inside) / static_cast<double>(c.vertices);
     report.vertices += c.vertices;
     report.inside += c.inside;
+    report.inside_with_parent += c.inside_with_parent;
     report.links.push_back(std::move(c));
   }
   return report;

@@ -93,7 +93,17 @@ ThrowRequest throw_request_from_json(const json& j, const Model& model, ThrowReq
   for (auto it = j.begin(); it != j.end(); ++it) {
     const std::string& k = it.key();
     const json& v = it.value();
-    if (k == "target") r.p_WT = vec3(v, k);
+    if (k == "target") {
+      // [x, y]: on the robot's floor, the ball's centre one radius up (it touches the floor there).
+      if (v.is_array() && v.size() == 2 && limits.floor_z) {
+        r.p_WT = Vec3(number(v[0], k), number(v[1], k), *limits.floor_z + SimulationOptions{}.ball_radius);
+      } else {
+        if (v.is_array() && v.size() == 2) throw InputError(k, "[x, y] needs the robot's floor: give [x, y, z]");
+        if (!v.is_array() || (v.size() != 3 && v.size() != 2))
+          throw InputError(k, "must be [x, y] (on the floor) or [x, y, z]");
+        r.p_WT = vec3(v, k);
+      }
+    }
     else if (k == "method") r.method = parse_enum(v, k, plan_method_from_string);
     else if (k == "budget_ms") {
       r.budget_ms = number(v, k);

@@ -56,8 +56,8 @@ TEST(CliUsage, EveryParseErrorExitsTwo) {
       {"--threads", "-1", "model", "info"},
       {"--threads", "two", "model", "info"},        // not a number
       {"--threads"},                                // missing value
-      {"model", "info", "--threads", "2"},          // a global option after the subcommand
-      {"plan", "--model", "x.urdf"},
+      {"plan", "--model", "x.urdf"},                // a global option after the subcommand: a missing file
+      {"--floating-base", "maybe", "model", "info"},
       {"simulate"},                                 // --plan is required
       {"srm", "slice"},                             // positional file and --min/--max required
       {"srm", "info"},
@@ -77,12 +77,15 @@ TEST(CliUsage, EveryParseErrorExitsTwo) {
   }
 }
 
-TEST(CliUsage, AGlobalOptionAfterTheSubcommandSaysWhereItGoes) {
-  const CliRun r = run_cli({"collide", "--threads", "2", "--q", "{}"});
-  EXPECT_EXIT_CODE(r, 2);
-  EXPECT_NE(r.err.find("before the subcommand"), std::string::npos) << r.err;
-  // The same flags in the documented place work.
-  EXPECT_EXIT_CODE(run_cli({"--threads", "2", "collide", "--q", "{}"}), 0);
+TEST(CliUsage, GlobalOptionsWorkBeforeAndAfterTheSubcommand) {
+  const CliRun after = run_cli({"collide", "--threads", "2", "--q", "{}"});
+  EXPECT_EXIT_CODE(after, 0);
+  const CliRun before = run_cli({"--threads", "2", "collide", "--q", "{}"});
+  EXPECT_EXIT_CODE(before, 0);
+  EXPECT_EQ(after.out, before.out);
+  EXPECT_EXIT_CODE(run_cli({"model", "info", "--threads", "2"}), 0);
+  // Still a usage error when the value is bad, wherever the flag stands.
+  EXPECT_EXIT_CODE(run_cli({"model", "info", "--threads", "-1"}), 2);
 }
 
 TEST(CliUsage, MissingRequiredOptionNamesIt) {
@@ -313,6 +316,119 @@ TEST_F(CliPlan, SimulateRejectsPlansThatAreNotPlans) {
     const CliRun r = run_cli({"simulate", "--plan", (d / f).string()});
     EXPECT_EQ(r.exit_code, 2) << f << "\n" << describe(r);
   }
+}
+
+// ---- a third-party humanoid as its vendor ships it (issue 13) ----
+
+// tests/data/vendor_humanoid: nothing beside its URDF but its meshes (no actuators.json,
+// acm.json or poses.json), a floating base, no Torso, hands without collision geometry.
+class CliVendorRobot : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { dir_ = scratch("vendor"); }
+  static void TearDownTestSuite() { fs::remove_all(dir_); }
+  static std::string urdf() { return (fs::path(THROWMAP_TEST_DATA_DIR) / "vendor_humanoid" / "vendor_humanoid.urdf").string(); }
+  static std::string cache() { return (dir_ / "cache").string(); }
+  static fs::path dir_;
+};
+fs::path CliVendorRobot::dir_;
+
+TEST_F(CliVendorRobot, TheProfileIsDerivedAndWrittenOut) {
+  const CliRun r = run_cli({"--model", urdf(), "--acm-cache", cache(), "--threads", "2", "model", "profile", "--out",
+                            (dir_ / "profile.json").string()});
+  ASSERT_EQ(r.exit_code, 0) << describe(r);
+  const json p = json::parse(slurp(dir_ / "profile.json"));
+  EXPECT_EQ(p["chains"][0]["base"], "chest");
+  EXPECT_EQ(p["chains"][0]["tip"], "r_hand");
+  EXPECT_NEAR(p["floor_z"].get<double>(), -0.80, 1e-6);
+  EXPECT_EQ(p["actuators"]["joints"]["r_elbow_joint"]["max_torque_Nm"], 60.0);
+  // The floating base is said once; the ACM was sampled (and cached) on first use.
+  const std::string note = "floating joint 'floating_base_joint'";
+  ASSERT_NE(r.err.find(note), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find(note, r.err.find(note) + 1), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("sampled"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::is_empty(dir_ / "cache" / "acm"));
+  // Refusing the floating base is a usage error naming the joint.
+  const CliRun refuse = run_cli({"--model", urdf(), "--floating-base", "refuse", "model", "info"});
+  EXPECT_EXIT_CODE(refuse, 2);
+  EXPECT_NE(refuse.err.find("floating_base_joint"), std::string::npos) << refuse.err;
+  // The written profile is read back with --robot.
+  const CliRun again = run_cli({"--model", urdf(), "--robot", (dir_ / "profile.json").string(), "--acm-cache", cache(),
+                                "model", "profile"});
+  ASSERT_EQ(again.exit_code, 0) << describe(again);
+  EXPECT_EQ(json::parse(again.out)["floor_z"], p["floor_z"]);
+  put(dir_ / "bad_profile.json", "{\"floor_z\": \"low\"}");
+  const CliRun bad = run_cli({"--model", urdf(), "--robot", (dir_ / "bad_profile.json").string(), "model", "profile"});
+  EXPECT_EXIT_CODE(bad, 2);
+  EXPECT_NE(bad.err.find("floor_z"), std::string::npos) << bad.err;
+}
+
+TEST_F(CliVendorRobot, TheIssueCommandPlansWithAStatusNotACrash) {
+  // The acceptance command as written (a 100 ms search clock: its result depends on the
+  // machine): a plan with a status, exit 0 (ok) or 1 (nothing executable found).
+  const CliRun r = run_cli({"--model", urdf(), "plan", "--chain-tip", "r_hand", "--request", R"({"target": [2.0, 0.0]})",
+                            "--acm-cache", cache(), "--threads", "2", "--out", (dir_ / "issue_plan.json").string()});
+  EXPECT_TRUE(r.exit_code == 0 || r.exit_code == 1) << describe(r);
+  const json plan = json::parse(slurp(dir_ / "issue_plan.json"));
+  EXPECT_TRUE(plan["status"] == "ok" || plan["status"] == "no_candidate") << plan["status"];
+  // [x, y] is on the robot's floor, the ball's centre one radius up.
+  EXPECT_NEAR(plan["request"]["target"][2].get<double>(), -0.80 + 0.0285, 1e-9);
+}
+
+TEST_F(CliVendorRobot, AShortThrowPlansAndSimulatesLandingOnItsOwnFloor) {
+  // No clock: the same plan on every machine.
+  const CliRun r = run_cli({"--model", urdf(), "--acm-cache", cache(), "--threads", "2", "plan", "--chain-tip", "r_hand",
+                            "--request", R"({"target": [2.0, 0.0], "budget_ms": 0})", "--out",
+                            (dir_ / "plan.json").string()});
+  ASSERT_EQ(r.exit_code, 0) << describe(r);
+  const json plan = json::parse(slurp(dir_ / "plan.json"));
+  ASSERT_EQ(plan["status"], "ok");
+  EXPECT_TRUE(plan["feasible"].get<bool>()) << plan["why"];
+  const CliRun sim = run_cli({"--model", urdf(), "--acm-cache", cache(), "simulate", "--plan", (dir_ / "plan.json").string(),
+                              "--out", (dir_ / "sim.json").string()});
+  ASSERT_EQ(sim.exit_code, 0) << describe(sim);
+  const json s = json::parse(slurp(dir_ / "sim.json"));
+  EXPECT_EQ(s["status"], "landed");
+  // Measured on the robot's own floor (z = -0.80), not the Hubo's (-1.074453): the ball's
+  // centre touches down one radius above it, and the target is on that plane too.
+  EXPECT_NEAR(s["options"]["floor_z"].get<double>(), -0.80, 1e-6);
+  EXPECT_NEAR(s["landing"]["p"][2].get<double>(), -0.80 + 0.0285, 2e-3);
+  EXPECT_TRUE(s["landing"]["error"].is_number()) << s["landing"].dump();
+  // The default servo is a pure PD (the Hubo's); its gains come from each joint's least
+  // inertia over the throw, which for this arm's shoulder yaw (a thin upper arm, a heavy
+  // bent forearm) is far below the inertia it moves, so it lags. With the inverse-dynamics
+  // feedforward the same plan lands within 10 cm.
+  const CliRun ff = run_cli({"--model", urdf(), "--acm-cache", cache(), "simulate", "--plan", (dir_ / "plan.json").string(),
+                             "--feedforward", "inverse_dynamics", "--out", (dir_ / "sim_ff.json").string()});
+  ASSERT_EQ(ff.exit_code, 0) << describe(ff);
+  const json f = json::parse(slurp(dir_ / "sim_ff.json"));
+  EXPECT_EQ(f["status"], "landed");
+  EXPECT_NEAR(f["landing"]["p"][2].get<double>(), -0.80 + 0.0285, 2e-3);
+  EXPECT_LT(f["landing"]["error"].get<double>(), 0.10) << f["landing"].dump();
+}
+
+TEST_F(CliVendorRobot, AMapWhoseProxiesAlwaysCollideIsEmptyAndSaysWhy) {
+  // The sampled ACM allows the shoulder-roll link inside the chest's hull (it is there in
+  // every sample); with that pair checked again nothing is kept, and the warning and the
+  // JSON name the pair.
+  const fs::path acm = dir_ / "acm_checked.json";
+  const CliRun sampled = run_cli({"--model", urdf(), "model", "acm", "--samples", "2000", "--threads", "2"});
+  ASSERT_EQ(sampled.exit_code, 0) << describe(sampled);
+  json a = json::parse(sampled.out);
+  json kept = json::array();
+  for (const json& pair : a["pairs"])
+    if (!(pair["a"] == "chest" && pair["b"] == "r_shoulder_roll_link")) kept.push_back(pair);
+  ASSERT_LT(kept.size(), a["pairs"].size()) << "the sampled ACM does not allow chest-r_shoulder_roll_link";
+  a["pairs"] = kept;
+  put(acm, a.dump());
+  const CliRun r = run_cli({"--model", urdf(), "--acm-cache", cache(), "srm", "build", "--chain-tip", "r_hand", "--acm",
+                            acm.string(), "--samples", "200", "--out", (dir_ / "empty.srm").string(), "--json"});
+  ASSERT_EQ(r.exit_code, 0) << describe(r);
+  EXPECT_NE(r.err.find("chest-r_shoulder_roll_link (100%)"), std::string::npos) << r.err;
+  const json j = json::parse(r.out);
+  ASSERT_TRUE(j["warnings"].is_array());
+  ASSERT_EQ(j["warnings"].size(), 2u) << j["warnings"];
+  EXPECT_NE(j["warnings"][0].get<std::string>().find("empty"), std::string::npos) << j["warnings"];
+  EXPECT_NE(j["warnings"][1].get<std::string>().find("chest-r_shoulder_roll_link"), std::string::npos) << j["warnings"];
 }
 
 // ---- atomic output files ----

@@ -15,6 +15,7 @@
 #pragma once
 
 #include <filesystem>
+#include <nlohmann/json_fwd.hpp>
 #include <string>
 #include <vector>
 
@@ -68,6 +69,9 @@ ActuatorLimits urdf_actuator_limits(const Model& model);
 // Every key optional; a top-level object of joints without "joints" is accepted too.
 // InputError for an unreadable file, bad JSON or a negative / non-numeric value.
 ActuatorLimits load_actuator_limits(const Model& model, const std::filesystem::path& sidecar);
+
+// The same from parsed JSON (a robot profile's "actuators"); `where` names it in errors.
+ActuatorLimits actuator_limits_from_json(const Model& model, const nlohmann::json& j, const std::string& where);
 
 // actuators.json next to the model's URDF.
 std::filesystem::path default_actuators_path(const Model& model);

@@ -92,6 +92,9 @@ struct Model {
   std::optional<int> find_q(const std::string& joint_name) const;
   const Joint& q_joint(int qi) const { return joints[q_joints[qi]]; }
 
+  // URDF floating joints loaded as fixed joints at their origin (ModelLoadOptions::floating_base).
+  std::vector<std::string> fixed_floating_joints;
+
   // Named configurations from the `poses.json` beside the URDF (like SRDF group states);
   // not part of hash(): they change no geometry.
   std::map<std::string, VecX> named_poses;

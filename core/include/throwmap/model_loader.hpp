@@ -9,7 +9,13 @@
 
 namespace throwmap {
 
+// A URDF <joint type="floating"> (a humanoid's base): kFix holds it at its <origin> as a
+// fixed joint (recorded in Model::fixed_floating_joints, so callers can say so); kRefuse
+// throws InputError naming the joint.
+enum class FloatingBase { kFix, kRefuse };
+
 struct ModelLoadOptions {
+  FloatingBase floating_base = FloatingBase::kFix;
   // package://NAME/rest resolves to package_dirs[NAME]/rest when given, else to the
   // first ancestor directory of the URDF named NAME (or containing package.xml for NAME).
   std::map<std::string, std::filesystem::path> package_dirs;

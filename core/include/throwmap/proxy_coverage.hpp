@@ -19,7 +19,13 @@ struct LinkCoverage {
   std::size_t proxies = 0;   // proxy shapes of the link
   double fraction = 1.0;     // inside / vertices (1 when the link has no shell)
   double worst_outside = 0.0;  // [m] largest excess of an outside vertex past the nearest proxy
+  // Inside this link's proxies or its parent link's (at the zero pose): the Hubo's published
+  // primitives cover a joint from the parent side, so a shell vertex there is covered.
+  std::size_t inside_with_parent = 0;
   bool full() const { return inside == vertices; }
+  double fraction_with_parent() const {
+    return vertices == 0 ? 1.0 : static_cast<double>(inside_with_parent) / static_cast<double>(vertices);
+  }
 };
 
 struct CoverageReport {
@@ -27,7 +33,11 @@ struct CoverageReport {
   std::vector<LinkCoverage> links;  // every link with a shell or a proxy, model order
   std::size_t vertices = 0;
   std::size_t inside = 0;
+  std::size_t inside_with_parent = 0;
   double fraction() const { return vertices == 0 ? 1.0 : static_cast<double>(inside) / static_cast<double>(vertices); }
+  double fraction_with_parent() const {
+    return vertices == 0 ? 1.0 : static_cast<double>(inside_with_parent) / static_cast<double>(vertices);
+  }
 };
 
 // `proxy_world` must be a proxy-mode world (InputError otherwise). Exact point-in-box,

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 
 #include "throwmap/model.hpp"
@@ -23,6 +24,9 @@ struct ThrowRequestLimits {
   int max_line_points = 1000;
   double min_T_r = 1e-4;  // [s]
   double max_budget_ms = 60000.0;  // the executable search's clock
+  // The robot's floor [m] (its profile's floor_z): a target [x, y] lands there, the ball's
+  // centre one ball radius up. Unset: a target needs [x, y, z].
+  std::optional<double> floor_z;
 };
 
 // Fields (all optional, `base` supplies the rest): method ("paper" | "executable"),

@@ -4,8 +4,9 @@
 A humanoid as vendors ship them (issue 13): STL meshes only (binary and one ASCII),
 mesh-only <collision>, a floating base joint, no link named Torso, hands with only a
 <visual>, <limit effort velocity> but no acceleration limits, and a concave chest (a
-column with two shoulder yokes on top) whose convex hull reaches down over the shoulder
-and upper-arm links that the real mesh clears by about 6 cm. Deterministic: run it again
+column with two shoulder yokes on top) whose convex hull swallows the shoulder-roll links
+and overlaps the upper arms by about 2.5 mm at the zero pose, where the real meshes are
+clear of each other by centimetres. Deterministic: run it again
 and the files are byte for byte the same.
 
     python3 tests/data/vendor_humanoid/make_robot.py
@@ -101,7 +102,7 @@ MESH = {
     "pelvis.stl": box((0, 0, 0), (0.08, 0.12, 0.05)),  # ASCII (below)
     "head.stl": sphere((0, 0, 0.09), 0.08),
     "shoulder.stl": sphere((0, 0, 0), 0.035),
-    "shoulder_roll.stl": box((0, 0, -0.03), (0.02, 0.02, 0.02)),
+    "shoulder_roll.stl": box((0, 0, 0), (0.02, 0.025, 0.02)),  # always inside the chest hull
     "upper_arm.stl": cylinder(0.0, -0.18, 0.03),
     "forearm.stl": cylinder(0.0, -0.17, 0.025),
     "hand.stl": box((0, 0, -0.045), (0.03, 0.02, 0.045)),
@@ -118,16 +119,16 @@ JOINTS = [("floating_base_joint", "floating", "world", "pelvis", (0, 0, 0), None
           ("head_yaw_joint", "revolute", "chest", "head", (0, 0, 0.40), (0, 0, 1), -1.2, 1.2, 10, 5)]
 for side, s in (("r", -1), ("l", 1)):
     JOINTS += [
-        ("%s_shoulder_pitch_joint" % side, "revolute", "chest", "%s_shoulder_pitch_link" % side, (0, 0.20 * s, 0.27),
-         (0, 1, 0), -3.0, 1.5, 60, 10),
+        ("%s_shoulder_pitch_joint" % side, "revolute", "chest", "%s_shoulder_pitch_link" % side, (0, 0.225 * s, 0.27),
+         (0, 1, 0), -3.0, 1.5, 80, 14),
         ("%s_shoulder_roll_joint" % side, "revolute", "%s_shoulder_pitch_link" % side, "%s_shoulder_roll_link" % side,
-         (0, 0, 0), (1, 0, 0), -1.6 if s < 0 else -0.3, 0.3 if s < 0 else 1.6, 60, 10),
+         (0, 0, 0), (1, 0, 0), -1.6 if s < 0 else -0.3, 0.3 if s < 0 else 1.6, 80, 14),
         ("%s_shoulder_yaw_joint" % side, "revolute", "%s_shoulder_roll_link" % side, "%s_upper_arm_link" % side,
-         (0, 0, -0.06), (0, 0, 1), -1.6, 1.6, 30, 12),
+         (0, 0, -0.06), (0, 0, 1), -1.6, 1.6, 40, 16),
         ("%s_elbow_joint" % side, "revolute", "%s_upper_arm_link" % side, "%s_forearm_link" % side, (0, 0, -0.20),
-         (0, 1, 0), -2.4, 0.0, 40, 12),
+         (0, 1, 0), -2.4, 0.0, 60, 16),
         ("%s_wrist_yaw_joint" % side, "revolute", "%s_forearm_link" % side, "%s_hand" % side, (0, 0, -0.18),
-         (0, 0, 1), -1.6, 1.6, 10, 15),
+         (0, 0, 1), -1.6, 1.6, 15, 20),
         ("%s_hip_yaw_joint" % side, "revolute", "pelvis", "%s_hip_yaw_link" % side, (0, 0.09 * s, -0.06), (0, 0, 1),
          -0.8, 0.8, 100, 6),
         ("%s_hip_roll_joint" % side, "revolute", "%s_hip_yaw_link" % side, "%s_hip_roll_link" % side, (0, 0, -0.05),
@@ -149,7 +150,7 @@ LINKS = [("world", 0, None, None, None, False),
          ("head", 1.5, (0, 0, 0.09), (0.06, 0.06, 0.06), "head.stl", True)]
 for side in ("r", "l"):
     LINKS += [("%s_shoulder_pitch_link" % side, 0.4, (0, 0, 0), (0.03, 0.03, 0.03), "shoulder.stl", True),
-              ("%s_shoulder_roll_link" % side, 0.3, (0, 0, -0.03), (0.02, 0.02, 0.02), "shoulder_roll.stl", True),
+              ("%s_shoulder_roll_link" % side, 0.3, (0, 0, 0), (0.02, 0.025, 0.02), "shoulder_roll.stl", True),
               ("%s_upper_arm_link" % side, 1.2, (0, 0, -0.09), (0.03, 0.03, 0.09), "upper_arm.stl", True),
               ("%s_forearm_link" % side, 0.8, (0, 0, -0.085), (0.025, 0.025, 0.085), "forearm.stl", True),
               ("%s_hand" % side, 0.4, (0, 0, -0.045), (0.03, 0.02, 0.045), "hand.stl", False),  # visual only

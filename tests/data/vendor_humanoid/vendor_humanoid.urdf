@@ -67,9 +67,9 @@
   </link>
   <link name="r_shoulder_roll_link">
     <inertial>
-      <origin xyz="0 0 -0.03" rpy="0 0 0"/>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
       <mass value="0.3"/>
-      <inertia ixx="8e-05" ixy="0" ixz="0" iyy="8e-05" iyz="0" izz="8e-05"/>
+      <inertia ixx="0.0001025" ixy="0" ixz="0" iyy="8e-05" iyz="0" izz="0.0001025"/>
     </inertial>
     <visual>
       <origin xyz="0 0 0" rpy="0 0 0"/>
@@ -212,9 +212,9 @@
   </link>
   <link name="l_shoulder_roll_link">
     <inertial>
-      <origin xyz="0 0 -0.03" rpy="0 0 0"/>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
       <mass value="0.3"/>
-      <inertia ixx="8e-05" ixy="0" ixz="0" iyy="8e-05" iyz="0" izz="8e-05"/>
+      <inertia ixx="0.0001025" ixy="0" ixz="0" iyy="8e-05" iyz="0" izz="0.0001025"/>
     </inertial>
     <visual>
       <origin xyz="0 0 0" rpy="0 0 0"/>
@@ -362,37 +362,37 @@
   <joint name="r_shoulder_pitch_joint" type="revolute">
     <parent link="chest"/>
     <child link="r_shoulder_pitch_link"/>
-    <origin xyz="0 -0.2 0.27" rpy="0 0 0"/>
+    <origin xyz="0 -0.225 0.27" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-3" upper="1.5" effort="60" velocity="10"/>
+    <limit lower="-3" upper="1.5" effort="80" velocity="14"/>
   </joint>
   <joint name="r_shoulder_roll_joint" type="revolute">
     <parent link="r_shoulder_pitch_link"/>
     <child link="r_shoulder_roll_link"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="1 0 0"/>
-    <limit lower="-1.6" upper="0.3" effort="60" velocity="10"/>
+    <limit lower="-1.6" upper="0.3" effort="80" velocity="14"/>
   </joint>
   <joint name="r_shoulder_yaw_joint" type="revolute">
     <parent link="r_shoulder_roll_link"/>
     <child link="r_upper_arm_link"/>
     <origin xyz="0 0 -0.06" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-1.6" upper="1.6" effort="30" velocity="12"/>
+    <limit lower="-1.6" upper="1.6" effort="40" velocity="16"/>
   </joint>
   <joint name="r_elbow_joint" type="revolute">
     <parent link="r_upper_arm_link"/>
     <child link="r_forearm_link"/>
     <origin xyz="0 0 -0.2" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-2.4" upper="0" effort="40" velocity="12"/>
+    <limit lower="-2.4" upper="0" effort="60" velocity="16"/>
   </joint>
   <joint name="r_wrist_yaw_joint" type="revolute">
     <parent link="r_forearm_link"/>
     <child link="r_hand"/>
     <origin xyz="0 0 -0.18" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-1.6" upper="1.6" effort="10" velocity="15"/>
+    <limit lower="-1.6" upper="1.6" effort="15" velocity="20"/>
   </joint>
   <joint name="r_hip_yaw_joint" type="revolute">
     <parent link="pelvis"/>
@@ -439,37 +439,37 @@
   <joint name="l_shoulder_pitch_joint" type="revolute">
     <parent link="chest"/>
     <child link="l_shoulder_pitch_link"/>
-    <origin xyz="0 0.2 0.27" rpy="0 0 0"/>
+    <origin xyz="0 0.225 0.27" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-3" upper="1.5" effort="60" velocity="10"/>
+    <limit lower="-3" upper="1.5" effort="80" velocity="14"/>
   </joint>
   <joint name="l_shoulder_roll_joint" type="revolute">
     <parent link="l_shoulder_pitch_link"/>
     <child link="l_shoulder_roll_link"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="1 0 0"/>
-    <limit lower="-0.3" upper="1.6" effort="60" velocity="10"/>
+    <limit lower="-0.3" upper="1.6" effort="80" velocity="14"/>
   </joint>
   <joint name="l_shoulder_yaw_joint" type="revolute">
     <parent link="l_shoulder_roll_link"/>
     <child link="l_upper_arm_link"/>
     <origin xyz="0 0 -0.06" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-1.6" upper="1.6" effort="30" velocity="12"/>
+    <limit lower="-1.6" upper="1.6" effort="40" velocity="16"/>
   </joint>
   <joint name="l_elbow_joint" type="revolute">
     <parent link="l_upper_arm_link"/>
     <child link="l_forearm_link"/>
     <origin xyz="0 0 -0.2" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-2.4" upper="0" effort="40" velocity="12"/>
+    <limit lower="-2.4" upper="0" effort="60" velocity="16"/>
   </joint>
   <joint name="l_wrist_yaw_joint" type="revolute">
     <parent link="l_forearm_link"/>
     <child link="l_hand"/>
     <origin xyz="0 0 -0.18" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-1.6" upper="1.6" effort="10" velocity="15"/>
+    <limit lower="-1.6" upper="1.6" effort="15" velocity="20"/>
   </joint>
   <joint name="l_hip_yaw_joint" type="revolute">
     <parent link="pelvis"/>
