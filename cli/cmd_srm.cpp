@@ -206,9 +206,14 @@ void run_build(const GlobalOptions& global, const BuildArgs& a) {
     where = where.empty() ? a.out : where + " and " + a.out;
   }
   if (a.json) {
-    json summary = json::parse(srm_summary_json(map));
-    summary["warnings"] = warnings;
-    write_output("", summary.dump(2));
+    // The summary as `srm info --json` prints it, plus `warnings` when there are any.
+    if (warnings.empty()) {
+      write_output("", srm_summary_json(map));
+    } else {
+      json summary = json::parse(srm_summary_json(map));
+      summary["warnings"] = warnings;
+      write_output("", summary.dump(2));
+    }
   } else
     print_build_summary(map, stats, hit, where);
 }
