@@ -340,7 +340,7 @@ TEST_F(CliVendorRobot, TheProfileIsDerivedAndWrittenOut) {
   EXPECT_EQ(p["chains"][0]["base"], "chest");
   EXPECT_EQ(p["chains"][0]["tip"], "r_hand");
   EXPECT_NEAR(p["floor_z"].get<double>(), -0.80, 1e-6);
-  EXPECT_EQ(p["actuators"]["joints"]["r_elbow_joint"]["max_torque_Nm"], 60.0);
+  EXPECT_EQ(p["actuators"]["joints"]["r_elbow_joint"]["max_torque_Nm"], 80.0);
   // The floating base is said once; the ACM was sampled (and cached) on first use.
   const std::string note = "floating joint 'floating_base_joint'";
   ASSERT_NE(r.err.find(note), std::string::npos) << r.err;

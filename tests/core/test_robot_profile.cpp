@@ -93,8 +93,8 @@ TEST(RobotProfile, TheVendorHumanoidIsDerivedFromItsTree) {
   // Actuators: the URDF's effort and velocity, nothing defaulted (every joint has both).
   EXPECT_EQ(p.actuators_source, "urdf");
   const int rsp = *vendor().find_q("r_shoulder_pitch_joint");
-  EXPECT_EQ(p.actuators.max_velocity[rsp], 14.0);
-  EXPECT_EQ(p.actuators.max_torque[rsp], 80.0);
+  EXPECT_EQ(p.actuators.max_velocity[rsp], 20.0);
+  EXPECT_EQ(p.actuators.max_torque[rsp], 120.0);
   for (const std::string& w : p.warnings) EXPECT_EQ(w.find("default"), std::string::npos) << w;
   // The chest's hull overlaps the upper arms at zero (under the sampled ACM too): the rest
   // pose was searched, moving the arms only.
@@ -201,7 +201,7 @@ TEST(RobotProfile, EditedFieldsWinAndBadOnesAreRefused) {
   EXPECT_EQ(p.chains[0].base, "chest");  // derived for the given tip
   EXPECT_EQ(p.floor_z, -0.9);
   EXPECT_EQ(p.actuators.max_velocity[*vendor().find_q("l_elbow_joint")], 3.0);
-  EXPECT_EQ(p.actuators.max_torque[*vendor().find_q("l_elbow_joint")], 60.0);  // the URDF's, under the profile
+  EXPECT_EQ(p.actuators.max_torque[*vendor().find_q("l_elbow_joint")], 80.0);  // the URDF's, under the profile
   struct Bad {
     std::string text, field;
   };

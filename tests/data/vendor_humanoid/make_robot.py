@@ -120,13 +120,13 @@ JOINTS = [("floating_base_joint", "floating", "world", "pelvis", (0, 0, 0), None
 for side, s in (("r", -1), ("l", 1)):
     JOINTS += [
         ("%s_shoulder_pitch_joint" % side, "revolute", "chest", "%s_shoulder_pitch_link" % side, (0, 0.225 * s, 0.27),
-         (0, 1, 0), -3.0, 1.5, 80, 14),
+         (0, 1, 0), -3.0, 1.5, 120, 20),
         ("%s_shoulder_roll_joint" % side, "revolute", "%s_shoulder_pitch_link" % side, "%s_shoulder_roll_link" % side,
-         (0, 0, 0), (1, 0, 0), -1.6 if s < 0 else -0.3, 0.3 if s < 0 else 1.6, 80, 14),
+         (0, 0, 0), (1, 0, 0), -1.6 if s < 0 else -0.3, 0.3 if s < 0 else 1.6, 120, 20),
         ("%s_shoulder_yaw_joint" % side, "revolute", "%s_shoulder_roll_link" % side, "%s_upper_arm_link" % side,
-         (0, 0, -0.06), (0, 0, 1), -1.6, 1.6, 40, 16),
+         (0, 0, -0.06), (0, 0, 1), -1.6, 1.6, 60, 20),
         ("%s_elbow_joint" % side, "revolute", "%s_upper_arm_link" % side, "%s_forearm_link" % side, (0, 0, -0.20),
-         (0, 1, 0), -2.4, 0.0, 60, 16),
+         (0, 1, 0), -2.4, 0.0, 80, 20),
         ("%s_wrist_yaw_joint" % side, "revolute", "%s_forearm_link" % side, "%s_hand" % side, (0, 0, -0.18),
          (0, 0, 1), -1.6, 1.6, 15, 20),
         ("%s_hip_yaw_joint" % side, "revolute", "pelvis", "%s_hip_yaw_link" % side, (0, 0.09 * s, -0.06), (0, 0, 1),

@@ -364,28 +364,28 @@
     <child link="r_shoulder_pitch_link"/>
     <origin xyz="0 -0.225 0.27" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-3" upper="1.5" effort="80" velocity="14"/>
+    <limit lower="-3" upper="1.5" effort="120" velocity="20"/>
   </joint>
   <joint name="r_shoulder_roll_joint" type="revolute">
     <parent link="r_shoulder_pitch_link"/>
     <child link="r_shoulder_roll_link"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="1 0 0"/>
-    <limit lower="-1.6" upper="0.3" effort="80" velocity="14"/>
+    <limit lower="-1.6" upper="0.3" effort="120" velocity="20"/>
   </joint>
   <joint name="r_shoulder_yaw_joint" type="revolute">
     <parent link="r_shoulder_roll_link"/>
     <child link="r_upper_arm_link"/>
     <origin xyz="0 0 -0.06" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-1.6" upper="1.6" effort="40" velocity="16"/>
+    <limit lower="-1.6" upper="1.6" effort="60" velocity="20"/>
   </joint>
   <joint name="r_elbow_joint" type="revolute">
     <parent link="r_upper_arm_link"/>
     <child link="r_forearm_link"/>
     <origin xyz="0 0 -0.2" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-2.4" upper="0" effort="60" velocity="16"/>
+    <limit lower="-2.4" upper="0" effort="80" velocity="20"/>
   </joint>
   <joint name="r_wrist_yaw_joint" type="revolute">
     <parent link="r_forearm_link"/>
@@ -441,28 +441,28 @@
     <child link="l_shoulder_pitch_link"/>
     <origin xyz="0 0.225 0.27" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-3" upper="1.5" effort="80" velocity="14"/>
+    <limit lower="-3" upper="1.5" effort="120" velocity="20"/>
   </joint>
   <joint name="l_shoulder_roll_joint" type="revolute">
     <parent link="l_shoulder_pitch_link"/>
     <child link="l_shoulder_roll_link"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="1 0 0"/>
-    <limit lower="-0.3" upper="1.6" effort="80" velocity="14"/>
+    <limit lower="-0.3" upper="1.6" effort="120" velocity="20"/>
   </joint>
   <joint name="l_shoulder_yaw_joint" type="revolute">
     <parent link="l_shoulder_roll_link"/>
     <child link="l_upper_arm_link"/>
     <origin xyz="0 0 -0.06" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-1.6" upper="1.6" effort="40" velocity="16"/>
+    <limit lower="-1.6" upper="1.6" effort="60" velocity="20"/>
   </joint>
   <joint name="l_elbow_joint" type="revolute">
     <parent link="l_upper_arm_link"/>
     <child link="l_forearm_link"/>
     <origin xyz="0 0 -0.2" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-2.4" upper="0" effort="60" velocity="16"/>
+    <limit lower="-2.4" upper="0" effort="80" velocity="20"/>
   </joint>
   <joint name="l_wrist_yaw_joint" type="revolute">
     <parent link="l_forearm_link"/>
