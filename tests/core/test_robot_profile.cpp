@@ -133,6 +133,22 @@ TEST(RobotProfile, TheChestHullSwallowsTheShoulderButTheMeshDoesNot) {
   EXPECT_TRUE(shells.is_free(m.zero_configuration(), s2));
 }
 
+TEST(RobotProfile, TheRestPoseIsFreeInMeshModeToo) {
+  // The rest pose is searched in proxy mode; the shells (mesh mode, adjacent pairs only for
+  // the vendor robot, the shipped acm_mesh.json for the Hubo) are free there as well.
+  const TempDir cache("mesh");
+  const RobotProfile v = load_robot_profile(vendor(), "", options_in(cache.path));
+  CollisionOptions mesh;
+  mesh.mode = CollisionMode::kMesh;
+  const CollisionWorld vw(vendor(), mesh, adjacent_acm(vendor()));
+  CollisionScratch vs(vw);
+  EXPECT_TRUE(vw.is_free(v.rest, vs));
+  const RobotProfile h = load_robot_profile(test::hubo(), "", options_in(cache.path));
+  const CollisionWorld hw(test::hubo(), mesh, load_default_acm(test::hubo(), CollisionMode::kMesh));
+  CollisionScratch hs(hw);
+  EXPECT_TRUE(hw.is_free(h.rest, hs));
+}
+
 TEST(RobotProfile, TheCachedAcmIsReusedNotResampled) {
   const TempDir cache("reuse");
   const RobotProfile first = load_robot_profile(vendor(), "", options_in(cache.path));
