@@ -487,6 +487,18 @@ RobotProfile load_robot_profile(const Model& model, const fs::path& file, const 
           found = true;
         }
       }
+      if (found) {
+        // Back toward the home pose along the segment to the free pose found: the least
+        // free fraction t (bisection), then half as far again for clearance.
+        const VecX step = p.rest - start;
+        double t_lo = 0.0, t_hi = 1.0;
+        for (int k = 0; k < 20; ++k) {
+          const double t = 0.5 * (t_lo + t_hi);
+          (world.is_free(start + t * step, scratch) ? t_hi : t_lo) = t;
+        }
+        const VecX closer = start + std::min(1.0, 1.5 * t_hi) * step;
+        if (world.is_free(closer, scratch)) p.rest = closer;
+      }
       if (!found)
         throw InputError("rest_pose", "the " + p.rest_source + " pose is in self-collision and no free pose within 0.5 rad "
                                       "of it was found: give rest_pose in the profile (or an ACM)");
