@@ -90,8 +90,19 @@ App::MeshSet build_mesh_set(const Model& model, bool collision) {
 
 App::App(AppConfig config)
     : config_(std::move(config)), compute_(config_.compute_threads), started_(std::chrono::steady_clock::now()) {
-  model_ = std::make_unique<const Model>(
-      load_model(config_.model_path.empty() ? hubo_urdf_path() : config_.model_path));
+  {
+    const Model raw = load_model(config_.model_path.empty() ? hubo_urdf_path() : config_.model_path);
+    for (const std::string& j : raw.fixed_floating_joints)
+      std::fprintf(stderr, "throwmap-server: floating joint '%s' is held fixed at its origin\n", j.c_str());
+    // Sampled ACMs are cached in the data directory unless told otherwise (DIR/acm/).
+    profile_options_.cache_dir = config_.acm_cache.empty() ? config_.data_dir : config_.acm_cache;
+    profile_options_.threads = config_.compute_threads;
+    profile_ = load_robot_profile(raw, config_.robot_path, profile_options_);
+    for (const std::string& n : profile_.notes) std::fprintf(stderr, "throwmap-server: %s\n", n.c_str());
+    for (const std::string& w : profile_.warnings) std::fprintf(stderr, "throwmap-server: warning: %s\n", w.c_str());
+    // The profile's rest pose is the model's home pose (map static joints, plans' initial pose).
+    model_ = std::make_unique<const Model>(with_profile(raw, profile_));
+  }
   jobs_ = std::make_unique<JobManager>(config_.data_dir, config_.jobs);
   jobs_->set_storage_observer([this](const std::exception& e) { report_storage_failure(e); });
   // The right-arm map plans use when they name none is never evicted.

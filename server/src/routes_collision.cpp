@@ -20,10 +20,17 @@ App::CollisionEntry& App::collision(const std::string& mode_name) {
   e->mode = to_string(mode);
   std::string why;
   auto acm = try_load_default_acm(*model_, why, mode);  // the ACM sampled for this mode
-  e->acm_source = acm ? default_acm_path(*model_, mode).filename().string() : "adjacent links only (" + why + ")";
+  std::string note;
+  if (acm) {
+    e->acm_source = default_acm_path(*model_, mode).filename().string();
+  } else {
+    // None shipped: the robot profile's (its file, else sampled once and cached by model hash).
+    acm = profile_acm(*model_, profile_, mode, profile_options_, &note);
+    e->acm_source = note.empty() ? "the robot profile's" : note;
+  }
   CollisionOptions options;
   options.mode = mode;
-  e->world = std::make_unique<CollisionWorld>(*model_, options, acm ? std::move(*acm) : adjacent_acm(*model_));
+  e->world = std::make_unique<CollisionWorld>(*model_, options, std::move(*acm));
   collision_worlds_.push_back(e);
   return *e;
 }

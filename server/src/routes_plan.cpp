@@ -80,7 +80,7 @@ class Planning {
       }
     auto ctx = job_context(srm);
     ctx->index = std::make_unique<SrmIndex>(*ctx->map, SrmIndexKind::kVoxelHash);
-    ctx->limits = default_actuator_limits(app_.model());
+    ctx->limits = app_.profile().actuators;
     contexts_.push_front(ctx);
     if (contexts_.size() > 4) contexts_.pop_back();  // in-flight plans keep theirs alive
     return ctx;
@@ -120,14 +120,15 @@ class Planning {
       if (!is_terminal(j.state) && !pending) pending = j.id;
     }
     if (!pending) {
-      if (!m.find_link("Torso") || !m.find_link("rightHandGrasp"))
+      // The profile's first arm (the Hubo: Torso -> rightHandGrasp).
+      const auto arm = app_.profile().chain_for_tip("");
+      if (!arm)
         throw ApiError(422, "invalid_value",
-                       "this model has no Torso -> rightHandGrasp chain for the default map; build an SRM and pass its id",
-                       "srm");
-      const Chain chain = make_chain(m, "Torso", "rightHandGrasp");
+                       "the robot profile has no arm chain for the default map; build an SRM and pass its id", "srm");
+      const Chain chain = make_chain(m, arm->base, arm->tip);
       SrmRequest r;
-      r.chain_base = "Torso";
-      r.chain_tip = "rightHandGrasp";
+      r.chain_base = arm->base;
+      r.chain_tip = arm->tip;
       for (int j : chain.joints) r.active_joints.push_back(m.joints[static_cast<std::size_t>(j)].name);
       r.samples = static_cast<std::uint64_t>(samples);
       r.seed = 1;
@@ -282,6 +283,7 @@ void add_plan_routes(App& app, Router& r) {
             limits.max_candidates = 5000;
             limits.max_solutions = 32;
             limits.max_budget_ms = 5000;  // a request holds a planner (and a thread) at most this long
+            limits.floor_z = app.profile().floor_z;  // a target [x, y] is on the robot's floor
             try {
               request = throw_request_from_json(*it, app.model(), base, limits);
             } catch (const InputError& e) {

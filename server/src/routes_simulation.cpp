@@ -176,12 +176,13 @@ void add_simulation_routes(App& app, Router& r) {
             throw ApiError(409, "conflict",
                            std::string("the plan has no trajectory (status ") + to_string(stored->plan.status) + ")",
                            "plan");
-          const SimulationOptions options = decode_options(body.value("options", nlohmann::json()));
+          SimulationOptions options = decode_options(body.value("options", nlohmann::json()));
+          options.floor_z = app.profile().floor_z;  // the robot stands (and the ball lands) on its own floor
           const MonteCarloRequest mc = decode_monte_carlo(body, app.config().max_monte_carlo_runs);
           const int wait_ms = static_cast<int>(get_integer(body, "wait_ms", 0, app.config().max_wait_ms, 0));
           const CommandTrajectory commands = command_trajectory(stored->plan);
           try {  // impossible combinations (T_r not a multiple of dt, ...) are a 422, not a failed job
-            check_simulation_input(app.model(), default_actuator_limits(app.model()), commands, options);
+            check_simulation_input(app.model(), app.profile().actuators, commands, options);
           } catch (const InputError& e) {
             throw ApiError(422, "invalid_value", e.rule(), "options." + e.field());
           }
@@ -193,8 +194,7 @@ void add_simulation_routes(App& app, Router& r) {
           for (const Phase ph : stored->plan.phase) phases.push_back(to_string(ph));
           ComputeBudget* budget = &app.compute();
           const std::string id = app.jobs().submit(kKind, params, [model, commands, base_options = options, mc, pid, phases,
-                                                                   budget](JobContext& ctx) {
-            const ActuatorLimits limits = default_actuator_limits(*model);
+                                                                   budget, limits = app.profile().actuators](JobContext& ctx) {
             SimulationOptions run_options = base_options;
             run_options.stop = ctx.stop_token();  // checked every step: a cancel ends the run there
             ctx.progress(0.0, "simulating");
@@ -291,7 +291,7 @@ void add_simulation_routes(App& app, Router& r) {
           const auto full = cached_result(*results, app.jobs(), info.id);
           const nlohmann::json& s = full->at("series");
           const std::size_t every = decimation(req, s.at("t").size());
-          const ActuatorLimits limits = default_actuator_limits(app.model());
+          const ActuatorLimits limits = app.profile().actuators;
           nlohmann::json joints = nlohmann::json::array();
           for (const auto& jj : s.at("joints")) {
             nlohmann::json o = nlohmann::json::object();

@@ -37,8 +37,11 @@ void add_serve_flags(CLI::App& cmd, ServeOptions& o, bool with_model, bool with_
   cmd.add_option("--allowed-host", o.server.allowed_hosts,
                  "Host header the server answers to besides 127.0.0.1/localhost/[::1] (NAME or NAME:PORT; repeatable; "
                  "for a non-loopback bind)");
-  if (with_model)
+  if (with_model) {
     cmd.add_option("--model", o.app.model_path, "URDF of the robot (default: the embedded Hubo KHR-4)");
+    cmd.add_option("--robot", o.app.robot_path, "Robot profile JSON (default: derived from the model)");
+    cmd.add_option("--acm-cache", o.app.acm_cache, "Where sampled ACMs are cached (default: the data directory, DIR/acm/)");
+  }
   if (with_threads)
     cmd.add_option("--threads", o.server.threads, "HTTP worker threads (0: all cores)")
         ->check(CLI::Range(0, 256))
@@ -172,6 +175,8 @@ void register_serve_command(CLI::App& app, GlobalOptions& global) {
   server::add_serve_flags(*cmd, *options, false, false);
   cmd->callback([options, &global] {
     options->app.model_path = global.model_path;
+    options->app.robot_path = global.robot_path;
+    options->app.acm_cache = global.cache_dir;
     options->server.threads = global.threads;
     const int rc = server::run_server(*options);
     if (rc != 0) throw CLI::RuntimeError(rc);

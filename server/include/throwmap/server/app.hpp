@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "throwmap/model.hpp"
+#include "throwmap/robot_profile.hpp"
 #include "throwmap/server/compute_budget.hpp"
 #include "throwmap/server/decode.hpp"
 #include "throwmap/server/jobs.hpp"
@@ -26,6 +27,8 @@ namespace throwmap::server {
 
 struct AppConfig {
   std::filesystem::path model_path;  // empty: the embedded Hubo KHR-4
+  std::filesystem::path robot_path;  // robot profile JSON; empty: derived (robot_profile.hpp)
+  std::filesystem::path acm_cache;   // sampled ACMs; empty: default_cache_dir()
   std::filesystem::path data_dir = "throwmap-data";
   std::filesystem::path static_dir;  // empty: no static files
   std::string token;                 // empty: no auth
@@ -55,6 +58,10 @@ class App {
 
   const AppConfig& config() const { return config_; }
   const Model& model() const { return *model_; }
+  // The robot profile (--robot, or derived): chains, rest pose (the model's home pose),
+  // floor, actuators, ACM.
+  const RobotProfile& profile() const { return profile_; }
+  const ProfileOptions& profile_options() const { return profile_options_; }
   JobManager& jobs() { return *jobs_; }
   ComputeBudget& compute() { return compute_; }
   PlanStore& plans() { return *plans_; }
@@ -89,6 +96,8 @@ class App {
   AppConfig config_;
   ComputeBudget compute_;  // before jobs_: outlives the jobs that hold leases
   std::unique_ptr<const Model> model_;
+  ProfileOptions profile_options_;
+  RobotProfile profile_;
   std::unique_ptr<JobManager> jobs_;
   std::unique_ptr<PlanStore> plans_;
   Router router_;
