@@ -95,7 +95,11 @@ void run_plan(const PlanCliOptions& o, const GlobalOptions& global) {
   if (!o.srm_file.empty()) {
     if (!o.chain_base.empty() || !o.chain_tip.empty() || !o.static_json.empty())
       throw InputError("--srm", "a map file carries its chain and static joints: drop --chain-base, --chain-tip, --static");
-    map = load_srm(o.srm_file);
+    try {
+      map = load_srm(o.srm_file);
+    } catch (const InputError& e) {
+      throw InputError("--srm", e.what());
+    }
     if (map.header.model_hash != model.hash())
       throw InputError("--srm", "'" + o.srm_file + "' was built for model hash " + hash_to_hex(map.header.model_hash) +
                                     ", not this model's " + hash_to_hex(model.hash()));

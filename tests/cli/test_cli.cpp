@@ -406,6 +406,36 @@ TEST_F(CliVendorRobot, AShortThrowPlansAndSimulatesLandingOnItsOwnFloor) {
   EXPECT_LT(f["landing"]["error"].get<double>(), 0.10) << f["landing"].dump();
 }
 
+TEST_F(CliVendorRobot, PlanFlagsNameTheirChainAndBadOnesExitTwo) {
+  const std::string req = R"({"target": [1.5, 0.5], "budget_ms": 0})";
+  // The left arm with the waist turned: the initial pose holds the static value.
+  const CliRun left = run_cli({"--model", urdf(), "--acm-cache", cache(), "plan", "--chain-tip", "l_hand", "--static",
+                               R"({"waist_yaw_joint": 0.2})", "--request", req, "--out", (dir_ / "left.json").string()});
+  ASSERT_TRUE(left.exit_code == 0 || left.exit_code == 1) << describe(left);
+  const json plan = json::parse(slurp(dir_ / "left.json"));
+  EXPECT_EQ(plan["grasp_link"], "l_hand");
+  EXPECT_EQ(plan["request"]["q_initial"]["waist_yaw_joint"], 0.2);
+  struct Case {
+    std::vector<std::string> args;
+    std::string flag;
+  };
+  const std::vector<Case> bad = {
+      {{"--request", req, "--chain-tip", "no_such_link"}, "--chain-tip"},
+      {{"--request", req, "--chain-tip", "l_hand", "--static", R"({"l_elbow_joint": 0.1})"}, "--static"},
+      {{"--request", req, "--chain-tip", "l_hand", "--static", "[1]"}, "--static"},
+      {{"--request", req, "--srm", (dir_ / "missing.srm").string()}, "--srm"},
+      {{"--request", R"({"target": [1.5]})"}, "target"},
+      {{"--request", R"({"target": [1.5, 0.5], "budget_ms": 0)"}, "--request"},  // not valid JSON
+  };
+  for (const Case& c : bad) {
+    std::vector<std::string> args = {"--model", urdf(), "--acm-cache", cache(), "plan"};
+    args.insert(args.end(), c.args.begin(), c.args.end());
+    const CliRun r = run_cli(args);
+    EXPECT_EXIT_CODE(r, 2);
+    EXPECT_NE(r.err.find(c.flag), std::string::npos) << c.flag << "\n" << r.err;
+  }
+}
+
 TEST_F(CliVendorRobot, AMapWhoseProxiesAlwaysCollideIsEmptyAndSaysWhy) {
   // The sampled ACM allows the shoulder-roll link inside the chest's hull (it is there in
   // every sample); with that pair checked again nothing is kept, and the warning and the
