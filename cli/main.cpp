@@ -6,9 +6,9 @@
 #include <thread>
 
 #include "commands.hpp"
+#include "throwmap/allowed_collision_matrix.hpp"
 #include "throwmap/atomic_file.hpp"
 #include "throwmap/error.hpp"
-#include "throwmap/allowed_collision_matrix.hpp"
 #include "throwmap/model_loader.hpp"
 #include "throwmap/server/serve_command.hpp"
 
