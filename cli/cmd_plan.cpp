@@ -12,6 +12,7 @@
 #include "commands.hpp"
 #include "throwmap/error.hpp"
 #include "throwmap/srm_cache.hpp"
+#include "throwmap/sweep.hpp"
 #include "throwmap/throw_plan_json.hpp"
 #include "throwmap/throw_planner.hpp"
 
@@ -41,32 +42,12 @@ void run_plan(const PlanCliOptions& o, const GlobalOptions& global) {
   }
   ThrowRequest request = base;
   if (!o.request_path.empty()) {
-    std::string text;
-    if (o.request_path == "-") {
-      text.assign(std::istreambuf_iterator<char>(std::cin), {});
-    } else {
-      std::ifstream in(o.request_path);
-      if (!in) throw InputError("--request", "cannot open '" + o.request_path + "'");
-      text.assign(std::istreambuf_iterator<char>(in), {});
-    }
-    json j;
-    try {
-      j = json::parse(text);
-    } catch (const json::exception& e) {
-      throw InputError("--request", std::string("not valid JSON: ") + e.what());
-    }
-    request = throw_request_from_json(j, model, base);
+    request = read_throw_request(model, o.request_path, base);
   } else if (o.preset.empty()) {
     throw InputError("plan", "give --request FILE (or '-') or --preset paper|paper-executable");
   }
   CollisionWorld world(model, CollisionOptions{}, select_acm(model, o.acm));
-  const auto chain = make_chain(model, "Torso", o.chain_tip);
-  SrmRequest sr;
-  sr.chain_base = model.links[static_cast<std::size_t>(chain.base_link)].name;
-  sr.chain_tip = o.chain_tip;
-  for (int j : chain.joints) sr.active_joints.push_back(model.joints[static_cast<std::size_t>(j)].name);
-  sr.samples = o.srm_samples;
-  sr.seed = o.srm_seed;
+  const SrmRequest sr = chain_srm_request(model, "Torso", o.chain_tip, o.srm_samples, o.srm_seed);
   SrmBuildOptions bo;
   bo.threads = global.threads;
   const SparseReachableMap map =
@@ -80,6 +61,17 @@ void run_plan(const PlanCliOptions& o, const GlobalOptions& global) {
 }
 
 }  // namespace
+
+ThrowRequest read_throw_request(const Model& model, const std::string& path, const ThrowRequest& base) {
+  const std::string text = read_input(path, "--request");
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const json::exception& e) {
+    throw InputError("--request", std::string("not valid JSON: ") + e.what());
+  }
+  return throw_request_from_json(j, model, base);
+}
 
 void register_plan_command(CLI::App& app, GlobalOptions& global) {
   auto o = std::make_shared<PlanCliOptions>();

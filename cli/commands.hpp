@@ -10,6 +10,7 @@
 #include <string>
 
 #include "throwmap/model.hpp"
+#include "throwmap/throw_planner.hpp"
 
 namespace throwmap::cli {
 
@@ -28,6 +29,13 @@ void register_srm_commands(CLI::App& app, GlobalOptions& global);
 void register_simulate_command(CLI::App& app, GlobalOptions& global);
 void register_plan_command(CLI::App& app, GlobalOptions& global);
 void register_render_command(CLI::App& app, GlobalOptions& global);
+void register_sweep_command(CLI::App& app, GlobalOptions& global);
+
+// The text of an input file, or of stdin for "-". InputError naming `field` when unreadable.
+std::string read_input(const std::string& path, const std::string& field);
+// A throw request: the JSON of `path` (or stdin for "-") over `base` (throw_request_from_json),
+// InputError naming --request for unreadable or malformed input.
+ThrowRequest read_throw_request(const Model& model, const std::string& path, const ThrowRequest& base);
 
 // Writes `text` to `path` atomically (tmp + fsync + rename), or to stdout when path is empty
 // or "-". `field` names the flag in the error (a FileWriteError: exit code 2).

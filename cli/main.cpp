@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <iterator>
 #include <thread>
 
 #include "commands.hpp"
@@ -29,6 +30,15 @@ void write_output(const std::string& path, const std::string& text, const std::s
   }
   // Atomic: an interrupted or failed write leaves the old file (or none), never a torn one.
   write_file_atomic(path, text, field);
+}
+
+std::string read_input(const std::string& path, const std::string& field) {
+  if (path == "-") return std::string(std::istreambuf_iterator<char>(std::cin), {});
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(field, "cannot open '" + path + "'");
+  std::string text(std::istreambuf_iterator<char>(in), {});
+  if (in.bad()) throw InputError(field, "cannot read '" + path + "'");
+  return text;
 }
 
 namespace {
@@ -89,6 +99,7 @@ int main(int argc, char** argv) {
   cli::register_plan_command(app, global);
   cli::register_simulate_command(app, global);
   cli::register_render_command(app, global);
+  cli::register_sweep_command(app, global);
   cli::register_serve_command(app, global);
   app.footer(kExitCodeHelp);
   try {

@@ -1,7 +1,7 @@
 # CLI tests: the real `throwmap` binary run as a child process (exit codes, outputs, bad
 # input, atomic output files).
 include(GoogleTest)
-add_executable(throwmap_cli_tests test_cli.cpp)
+add_executable(throwmap_cli_tests test_cli.cpp test_cli_sweep.cpp)
 target_link_libraries(throwmap_cli_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)
 target_compile_definitions(throwmap_cli_tests PRIVATE THROWMAP_CLI_BINARY="$<TARGET_FILE:throwmap>"
                                                    THROWMAP_TEST_DATA_DIR="${CMAKE_SOURCE_DIR}/tests/data")
