@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <sstream>
@@ -101,7 +102,7 @@ SweepDefinition definition_of(const SweepArgs& a, const Model& model) {
   d.request = sweep_base_request();
   if (!a.request.empty()) d.request = read_throw_request(model, a.request, d.request);
   d.srm = chain_srm_request(model, "Torso", a.chain_tip, a.srm_samples, a.srm_seed);
-  d.seed = unsigned_integer("--seed", a.seed, UINT64_MAX);
+  d.seed = unsigned_integer("--seed", a.seed, std::numeric_limits<std::uint64_t>::max());
   d.simulate = !a.no_simulate;
   d.monte_carlo = static_cast<int>(unsigned_integer("--monte-carlo", a.monte_carlo, 100000));
   d.within_radius = number("--radius", a.radius);
@@ -110,10 +111,11 @@ SweepDefinition definition_of(const SweepArgs& a, const Model& model) {
   d.mc.tracking_noise_rad = number("--tracking-noise-rad", a.noise_rad);
   d.mc.gain_jitter = number("--gain-jitter", a.gain_jitter);
   d.mc.mass_jitter = number("--mass-jitter", a.mass_jitter);
-  for (const auto& [flag, v] : {std::pair<const char*, double>{"--release-jitter-ms", d.mc.release_jitter_s},
-                                {"--tracking-noise-rad", d.mc.tracking_noise_rad},
-                                {"--gain-jitter", d.mc.gain_jitter},
-                                {"--mass-jitter", d.mc.mass_jitter}})
+  const std::pair<const char*, double> perturbations[] = {{"--release-jitter-ms", d.mc.release_jitter_s},
+                                                          {"--tracking-noise-rad", d.mc.tracking_noise_rad},
+                                                          {"--gain-jitter", d.mc.gain_jitter},
+                                                          {"--mass-jitter", d.mc.mass_jitter}};
+  for (const auto& [flag, v] : perturbations)
     if (v < 0) throw InputError(flag, "must be >= 0");
   return d;
 }
@@ -131,8 +133,8 @@ class ProgressBar {
     std::string bar(static_cast<std::size_t>(filled), '#');
     bar.resize(static_cast<std::size_t>(width), '.');
     std::fprintf(stderr, "\rsweep [%s] %zu/%zu targets %3d%%  elapsed %s  ETA %s ", bar.c_str(), done, total,
-                 static_cast<int>(100.0 * static_cast<double>(done) / static_cast<double>(total)), clock(elapsed).c_str(),
-                 done > 0 ? clock(eta).c_str() : "--:--");
+                 static_cast<int>(100.0 * static_cast<double>(done) / static_cast<double>(total)), hms(elapsed).c_str(),
+                 done > 0 ? hms(eta).c_str() : "--:--");
     std::fflush(stderr);
     shown_ = true;
   }
@@ -142,7 +144,7 @@ class ProgressBar {
   double seconds() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count(); }
 
  private:
-  static std::string clock(double s) {
+  static std::string hms(double s) {
     const auto t = static_cast<long>(std::lround(s));
     char buf[32];
     if (t >= 3600) std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", t / 3600, t / 60 % 60, t % 60);

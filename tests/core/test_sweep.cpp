@@ -289,7 +289,9 @@ TEST(SweepHubo, RowsDoNotDependOnThreadsOrShards) {
       EXPECT_EQ(r["mc_runs"], 3);
       EXPECT_GE(r["mc_within"].get<double>(), 0.0);
       EXPECT_LE(r["mc_within"].get<double>(), 1.0);
-      if (r["sim_status"] == "landed") EXPECT_TRUE(r["sim_landing_error"].is_number());
+      if (r["sim_status"] == "landed") {
+        EXPECT_TRUE(r["sim_landing_error"].is_number());
+      }
     } else {
       EXPECT_TRUE(r["limit_ratio"].is_null());
       EXPECT_TRUE(r["sim_status"].is_null());

@@ -86,7 +86,7 @@ constexpr double kSweepDefaultBudgetMs = 0.0;
 constexpr int kSweepDefaultMaxCandidates = 400;
 // Targets are the ball centre one radius above the Hubo's floor unless the template's
 // "target" gives its own height.
-constexpr double kSweepDefaultTargetZ = -1.074453 + 0.0285;
+constexpr double kSweepDefaultTargetZ = -1.045953;  // the floor -1.074453 + the ball radius 0.0285
 
 struct SweepDefinition {
   SweepGrid grid;
