@@ -264,6 +264,7 @@ TEST(SweepHubo, RowsDoNotDependOnThreadsOrShards) {
   const auto parallel = run_sweep(h->context, d, all, two);
   EXPECT_EQ(reported, 4u);
   EXPECT_EQ(lines_of(serial), lines_of(parallel));
+  two.progress = nullptr;
   SweepTable s0, s1;
   s0.definition = s1.definition = to_json(d, h->model);
   s0.shard = SweepShard{0, 2};
