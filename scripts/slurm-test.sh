@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# A single-node Slurm cluster from Debian's packages on loopback (munged, slurmctld and slurmd
+# A single-node Slurm cluster from Debian's packages on loopback, in a private network namespace (munged, slurmctld and slurmd
 # with a slurm.conf written here, in a private temporary directory), a small sweep submitted
 # with `throwmap sweep submit --slurm` as a 2-shard job array plus the merge that depends on it,
 # and the merged table compared byte for byte with the same sweep run locally. Prints the
@@ -30,6 +30,22 @@ if [ ${#need[@]} -gt 0 ]; then
   if [ "$made_policy" = 1 ]; then rm -f "$policy"; fi
 fi
 
+# Loopback only: slurmctld 22.05 listens on 0.0.0.0 whatever CommunicationParameters says, so
+# the whole cluster (and this test) runs in a network namespace of its own whose only
+# interface is the loopback one.
+if [ "${THROWMAP_SLURM_NETNS:-0}" != 1 ]; then
+  if unshare --net true 2>/dev/null; then
+    exec unshare --net env THROWMAP_SLURM_NETNS=1 THROWMAP_BIN="$BIN" "$PWD/scripts/slurm-test.sh"
+  fi
+  echo "slurm-test: cannot make a private network namespace (unshare --net, root); not starting slurmctld, which would listen on every address" >&2
+  exit 1
+fi
+ip link set lo up
+# Slurm resolves with AI_ADDRCONFIG, which ignores loopback addresses: one more address on lo
+# (nothing outside this namespace routes to it) makes IPv4 count as configured.
+ip addr add 10.254.254.1/32 dev lo
+if ip -o link show | grep -v -q ': lo:'; then echo "slurm-test: the namespace has more than loopback" >&2; exit 1; fi
+
 T=$(mktemp -d /tmp/throwmap-slurm.XXXXXX)
 chmod 700 "$T"
 pids=()
@@ -47,7 +63,7 @@ cleanup() {
   done
   for p in "${pids[@]}"; do kill -KILL "$p" 2>/dev/null || true; done
   if [ "$rc" != 0 ]; then
-    for f in "$T"/*.log "$T"/run/slurm/*.log; do [ -f "$f" ] && { echo "---- $f"; tail -n 30 "$f"; }; done >&2
+    for f in "$T"/*.log "$T"/*.out "$T"/run/slurm/*.log; do [ -f "$f" ] && { echo "---- $f"; tail -n 30 "$f"; }; done >&2
   fi
   if [ "${THROWMAP_SLURM_KEEP:-0}" = 1 ]; then echo "slurm-test: kept $T" >&2; else rm -rf "$T"; fi
   exit "$rc"
@@ -66,7 +82,7 @@ USER_NAME=$(id -un)
 dd if=/dev/urandom of="$T/munge.key" bs=1024 count=1 status=none
 chmod 400 "$T/munge.key"
 munged --foreground --force --key-file="$T/munge.key" --socket="$T/munge.sock" --pid-file="$T/munged.pid" \
-  --log-file="$T/munged.log" --seed-file="$T/munged.seed" &
+  --log-file="$T/munged.log" --seed-file="$T/munged.seed" > "$T/munged.out" 2>&1 &
 pids+=($!)
 for _ in $(seq 50); do [ -S "$T/munge.sock" ] && break; sleep 0.1; done
 [ -S "$T/munge.sock" ] || { echo "slurm-test: munged did not start" >&2; exit 1; }
@@ -78,7 +94,6 @@ ClusterName=throwmap-test
 SlurmctldHost=localhost(127.0.0.1)
 SlurmctldPort=$CTLD_PORT
 SlurmdPort=$SLURMD_PORT
-CommunicationParameters=NoInAddrAny
 SlurmUser=$USER_NAME
 SlurmdUser=root
 AuthType=auth/munge
@@ -108,13 +123,15 @@ NodeName=localhost NodeAddr=127.0.0.1 CPUs=$NCPU State=UNKNOWN
 PartitionName=debug Nodes=localhost Default=YES MaxTime=INFINITE State=UP
 EOF
 export SLURM_CONF="$T/slurm.conf"
-slurmctld -D -i -f "$SLURM_CONF" &
+# (0.0.0.0 in this namespace is the loopback interface alone.)
+slurmctld -D -i -f "$SLURM_CONF" > "$T/slurmctld.out" 2>&1 &
 pids+=($!)
-slurmd -D -N localhost -f "$SLURM_CONF" &
+slurmd -D -N localhost -f "$SLURM_CONF" > "$T/slurmd.out" 2>&1 &
 pids+=($!)
 ready=0
 for _ in $(seq 120); do
-  state=$(sinfo -h -n localhost -o %T 2>/dev/null || true)
+  for p in "${pids[@]}"; do kill -0 "$p" 2>/dev/null || { echo "slurm-test: a daemon exited (pid $p)" >&2; exit 1; }; done
+  state=$(timeout 5 sinfo -h -n localhost -o %T 2>/dev/null || true)
   case "$state" in
     idle*) ready=1; break ;;
     down*|drain*) scontrol update nodename=localhost state=resume >/dev/null 2>&1 || true ;;
@@ -135,8 +152,9 @@ t1=$(date +%s.%N)
   "${SWEEP[@]}" --out "$T/run"
 done_ok=0
 for _ in $(seq 600); do
-  if [ -f "$T/run/summary.json" ] && [ -z "$(squeue -h 2>/dev/null)" ]; then done_ok=1; break; fi
-  if [ -f "$T/run/slurm/merge.log" ] && [ -z "$(squeue -h 2>/dev/null)" ] && [ ! -f "$T/run/summary.json" ]; then break; fi
+  queue=$(timeout 5 squeue -h 2>/dev/null || echo busy)
+  if [ -f "$T/run/summary.json" ] && [ -z "$queue" ]; then done_ok=1; break; fi
+  if [ -f "$T/run/slurm/merge.log" ] && [ -z "$queue" ]; then break; fi
   sleep 0.5
 done
 t2=$(date +%s.%N)
