@@ -5,7 +5,8 @@
 # and the merged table compared byte for byte with the same sweep run locally. Prints the
 # local and the Slurm wall times (BENCHMARKS.md). Its daemons are stopped on every exit.
 #
-#   scripts/slurm-test.sh [BUILD_DIR]      (default build; THROWMAP_BIN overrides the binary)
+#   scripts/slurm-test.sh [BUILD_DIR]      (default build; THROWMAP_BIN overrides the binary,
+#                                          THROWMAP_SLURM_SWEEP the sweep's options)
 #
 # Installs munge, slurmctld, slurmd and slurm-client with apt-get when they are missing (root
 # only; their services are not started by the install). Runs as root: the jobs run as the
@@ -143,8 +144,17 @@ echo "slurm-test: Slurm $(sinfo --version | awk '{print $2}') up on 127.0.0.1:$C
 
 # The same small sweep both ways: 4 targets within reach, a 20,000-sample map, 2 Monte Carlo runs.
 echo '{"max_candidates": 60}' > "$T/request.json"
-SWEEP=(--x 1.4:1.6:2 --y -0.2:0:2 --request "$T/request.json" --srm-samples 20000 --srm-cache "$T/cache"
-       --monte-carlo 2 --no-heatmap)
+# THROWMAP_SLURM_SWEEP replaces these options (BENCHMARKS.md: "--x 1.5:4:6 --y -1:1:5").
+if [ -n "${THROWMAP_SLURM_SWEEP:-}" ]; then
+  read -r -a SWEEP <<< "$THROWMAP_SLURM_SWEEP"
+else
+  SWEEP=(--x 1.4:1.6:2 --y -0.2:0:2 --request "$T/request.json" --srm-samples 20000 --monte-carlo 2)
+fi
+SWEEP+=(--srm-cache "$T/cache" --no-heatmap)
+# The map first, into the cache both runs read, so that neither time includes sampling it.
+samples=100000
+for ((i = 0; i + 1 < ${#SWEEP[@]}; i++)); do [ "${SWEEP[i]}" = --srm-samples ] && samples=${SWEEP[i + 1]}; done
+"$BIN" --threads 2 srm build --chain-tip rightHandGrasp --samples "$samples" --seed 1 --cache-dir "$T/cache" >/dev/null
 t0=$(date +%s.%N)
 "$BIN" --threads 2 sweep "${SWEEP[@]}" --no-progress --out "$T/local"
 t1=$(date +%s.%N)
