@@ -8,7 +8,7 @@ free loopback port with a scratch data directory: the README's 127.0.0.1:8080 is
 it, and the placeholders JOB_ID, SRM_ID, PLAN_ID and SIM_ID are filled from the answers of the
 lines that created them. A line passes when it exits 0 (curl runs with --fail-with-body, so
 an HTTP error fails it), prints valid JSON when it prints JSON, and leaves a non-empty file
-for every --out / --csv / -o it names.
+(or a directory holding one) for every --out / --csv / -o it names.
 
 A block preceded by `<!-- readme-test: skip: REASON -->` is not run (the reason is printed);
 `<!-- readme-test: env NAME=VALUE ... -->` runs it with those environment variables.
@@ -200,7 +200,11 @@ def main():
                         problems.append(f"stdout is not valid JSON ({e})")
                 for f in output_files(cmd):
                     p = os.path.join(work, f)
-                    if not os.path.isfile(p) or os.path.getsize(p) == 0:
+                    # A directory output (throwmap sweep --out DIR) passes when it holds a non-empty file.
+                    if os.path.isdir(p):
+                        if not any(e.is_file() and e.stat().st_size > 0 for e in os.scandir(p)):
+                            problems.append(f"empty output directory {f}")
+                    elif not os.path.isfile(p) or os.path.getsize(p) == 0:
                         problems.append(f"no output file {f}")
                 # Ids from the answers, for the placeholders of the lines below.
                 if rc == 0 and isinstance(data, dict) and "id" in data:
