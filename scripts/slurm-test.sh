@@ -8,7 +8,7 @@
 #   scripts/slurm-test.sh [BUILD_DIR]      (default build; THROWMAP_BIN overrides the binary,
 #                                          THROWMAP_SLURM_SWEEP the sweep's options)
 #
-# Installs munge, slurmctld, slurmd and slurm-client with apt-get when they are missing (root
+# Installs munge, slurmctld, slurmd, slurm-client (and iproute2) with apt-get when missing (root
 # only; their services are not started by the install). Runs as root: the jobs run as the
 # submitting user. THROWMAP_SLURM_KEEP=1 keeps the temporary directory (configs, logs).
 set -euo pipefail
@@ -17,7 +17,7 @@ BIN=${THROWMAP_BIN:-$PWD/${1:-build}/cli/throwmap}
 [ -x "$BIN" ] || { echo "slurm-test: $BIN is missing (build first: scripts/build.sh)" >&2; exit 2; }
 
 need=()
-for tool in munged:munge slurmctld:slurmctld slurmd:slurmd sbatch:slurm-client; do
+for tool in munged:munge slurmctld:slurmctld slurmd:slurmd sbatch:slurm-client ip:iproute2 unshare:util-linux; do
   command -v "${tool%%:*}" >/dev/null 2>&1 || need+=("${tool#*:}")
 done
 if [ ${#need[@]} -gt 0 ]; then
