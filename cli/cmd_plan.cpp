@@ -18,6 +18,7 @@
 #include "throwmap/srm_cache.hpp"
 #include "throwmap/srm_diagnosis.hpp"
 #include "throwmap/srm_file.hpp"
+#include "throwmap/sweep.hpp"
 #include "throwmap/throw_plan_json.hpp"
 #include "throwmap/throw_planner.hpp"
 
@@ -78,15 +79,9 @@ void run_plan(const PlanCliOptions& o, const GlobalOptions& global) {
   }
   ThrowRequest request = base;
   if (!o.request_path.empty()) {
-    json j;
-    try {
-      j = json::parse(request_text(o.request_path));
-    } catch (const json::exception& e) {
-      throw InputError("--request", std::string("not valid JSON: ") + e.what());
-    }
     ThrowRequestLimits limits;
-    limits.floor_z = robot.profile.floor_z;
-    request = throw_request_from_json(j, model, base, limits);
+    limits.floor_z = robot.profile.floor_z;  // [x, y] targets lie on the robot's floor
+    request = read_throw_request(model, o.request_path, base, limits);
   } else if (o.preset.empty()) {
     throw InputError("plan", "give --request FILE (or '-' or the JSON) or --preset paper|paper-executable");
   }
@@ -157,6 +152,18 @@ void run_plan(const PlanCliOptions& o, const GlobalOptions& global) {
 }
 
 }  // namespace
+
+ThrowRequest read_throw_request(const Model& model, const std::string& path, const ThrowRequest& base,
+                                const ThrowRequestLimits& limits) {
+  const std::string text = request_text(path);
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const json::exception& e) {
+    throw InputError("--request", std::string("not valid JSON: ") + e.what());
+  }
+  return throw_request_from_json(j, model, base, limits);
+}
 
 void register_plan_command(CLI::App& app, GlobalOptions& global) {
   auto o = std::make_shared<PlanCliOptions>();
