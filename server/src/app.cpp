@@ -119,6 +119,7 @@ App::App(AppConfig config)
   add_job_routes(*this, router_);
   add_srm_routes(*this, router_);
   add_plan_routes(*this, router_);
+  add_sweep_routes(*this, router_);
   add_simulation_routes(*this, router_);
   add_render_routes(*this, router_);
   add_static_routes(*this, router_);
@@ -140,6 +141,10 @@ App::App(AppConfig config)
       {Method::kGet, "/api/srm/{id}/points.csv", true, true},
       {Method::kGet, "/api/srm/{id}/slice", true, true},
       {Method::kPost, "/api/plans", true, false},
+      {Method::kPost, "/api/sweeps", true, false},  // checks the template against the model
+      {Method::kGet, "/api/sweeps/{id}/results", true, false},
+      {Method::kGet, "/api/sweeps/{id}/results.csv", true, true},
+      {Method::kPost, "/api/sweeps/{id}/cells/{index}/plan", true, false},
       {Method::kGet, "/api/plans/{id}", false, true},
       {Method::kGet, "/api/plans/{id}/trajectory.csv", true, true},
       {Method::kGet, "/api/plans/{id}/poses", true, false},

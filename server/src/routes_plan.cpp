@@ -178,6 +178,8 @@ const StoredPlan& require_trajectory(const std::shared_ptr<const StoredPlan>& p)
   return *p;
 }
 
+}  // namespace
+
 nlohmann::json plan_links(const std::string& id) {
   const std::string base = "/api/plans/" + id;
   return {{"self", base},
@@ -186,6 +188,8 @@ nlohmann::json plan_links(const std::string& id) {
           {"poses", base + "/poses"},
           {"feasibility", base + "/feasibility"}};
 }
+
+namespace {
 
 nlohmann::json plan_summary(const StoredPlan& s) {
   const ThrowPlan& p = s.plan;

@@ -120,6 +120,7 @@ void add_collision_routes(App& app, Router& r);
 void add_job_routes(App& app, Router& r);
 void add_srm_routes(App& app, Router& r);
 void add_plan_routes(App& app, Router& r);
+void add_sweep_routes(App& app, Router& r);
 void add_simulation_routes(App& app, Router& r);
 void add_render_routes(App& app, Router& r);
 void add_static_routes(App& app, Router& r);

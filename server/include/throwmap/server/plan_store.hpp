@@ -52,4 +52,7 @@ class PlanStore {
   std::vector<std::string> load_errors_;
 };
 
+// The links of a stored plan's JSON (self, trajectory, csv, poses, feasibility).
+nlohmann::json plan_links(const std::string& id);
+
 }  // namespace throwmap::server
