@@ -5,6 +5,7 @@
 #include "compress.hpp"
 #include "json_util.hpp"
 #include "throwmap/kinematics.hpp"
+#include "throwmap/robot_profile.hpp"
 #include "throwmap/server/app.hpp"
 
 namespace throwmap::server {
@@ -50,7 +51,7 @@ nlohmann::json joint_json(const Model& m, const Joint& j) {
 }  // namespace
 
 void add_robot_routes(App& app, Router& r) {
-  r.add(Method::kGet, "/api/robot", "Model summary: name, hash, degrees of freedom, links", [&app](Request&) {
+  r.add(Method::kGet, "/api/robot", "Model summary: name, hash, degrees of freedom, links, the robot profile", [&app](Request&) {
     const Model& m = app.model();
     nlohmann::json links = nlohmann::json::array();
     for (const Link& l : m.links)
@@ -67,7 +68,9 @@ void add_robot_routes(App& app, Router& r) {
                            {"num_joints", m.joints.size()},
                            {"total_mass", m.total_mass()},
                            {"root_link", m.links.empty() ? std::string() : m.links[0].name},
-                           {"links", std::move(links)}});
+                           {"links", std::move(links)},
+                           // What `throwmap model profile` writes: chains, rest pose, floor, actuators, sources.
+                           {"profile", nlohmann::json::parse(robot_profile_json(app.profile(), m))}});
   });
 
   r.add(Method::kGet, "/api/robot/joints", "Movable joints in configuration order with limits (SI units)",

@@ -30,6 +30,10 @@ TEST(RobotProfileRoutes, AVendorHumanoidPlansAndSimulatesOnItsOwnFloor) {
     Request r = make_request(m, target, body);
     return Response::settle(app.router().dispatch(r));
   };
+  // GET /api/robot carries the profile (what `throwmap model profile` writes).
+  const auto robot = body_json(call(Method::kGet, "/api/robot", ""));
+  EXPECT_NEAR(robot["profile"]["floor_z"].get<double>(), -0.80, 1e-6) << robot["profile"].dump();
+  EXPECT_EQ(robot["profile"]["floor_source"], "feet");
   // The default map is the profile's first arm (chest -> r_hand); [x, y] is on its floor.
   const auto p = call(Method::kPost, "/api/plans", R"({"request": {"target": [2.0, 0.0], "budget_ms": 0}})");
   ASSERT_EQ(p.status, 201) << p.body;
