@@ -16,6 +16,7 @@ import { buildLinkShapes, RobotView, SET_COLORS } from './robot.js';
 import { SimPanel } from './sim.js';
 import { SrmPanel } from './srm.js';
 import { StoredPanel } from './stored.js';
+import { SweepPanel } from './sweep.js';
 import { PRESET_NAMES, Viewer } from './viewer.js';
 
 const api = new Api();
@@ -161,7 +162,7 @@ async function start() {
   const display = el('select', { id: 'display', onchange: () => { robot.setDisplay(display.value); viewer.requestRender(); } },
     el('option', { value: 'visual', text: 'shell meshes' }), el('option', { value: 'collision', text: 'collision proxies' }),
     el('option', { value: 'both', text: 'both (shells see-through)' }));
-  const toggles = ['robot', 'ground', 'target', 'srm', 'plan', 'simulation'].map((name) => el('label', {},
+  const toggles = ['robot', 'ground', 'target', 'srm', 'plan', 'simulation', 'sweep'].map((name) => el('label', {},
     el('input', { type: 'checkbox', checked: true, id: `show-${name}`,
       onchange: (e) => (name === 'robot' ? hideRobot(!e.target.checked) : viewer.setVisible(name, e.target.checked)) }), ` ${name}`));
   const shot = el('button', { type: 'button', id: 'screenshot', text: 'Save screenshot',
@@ -285,6 +286,19 @@ async function start() {
   });
   app.simPanel = sim;
 
+  // Sweeps: the map on the floor; a clicked cell's plan (and its simulation) in the panels above.
+  const sweep = new SweepPanel($('#sweep-panel .body'), {
+    api, viewer, say,
+    getPlanRequest: () => plan.form.value(),
+    getSrm: () => plan.srmSel.value,
+    onSweep: (job) => writeHash({ sweep: job.id }),
+    onCellPlan: async (p, row, simulate) => {
+      await plan.show(p);
+      if (simulate) await sim.run();
+    },
+  });
+  app.sweep = sweep;
+
   const stored = new StoredPanel($('#stored-panel .body'), {
     api,
     onShow: (kind, id) => show(kind, id).catch((e) => say(describeError(e), 'error')),
@@ -343,6 +357,7 @@ async function start() {
     if (want.map) await srm.load(want.map);
     if (want.plan) await show('plans', want.plan);
     if (want.sim) await sim.show(await api.get(`simulations/${encodeURIComponent(want.sim)}`));
+    if (want.sweep) await sweep.load(want.sweep);
   } catch (e) {
     say(`could not restore from the address: ${describeError(e)}`, 'error');
   }
