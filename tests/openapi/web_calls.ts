@@ -107,7 +107,31 @@ export async function page(): Promise<void> {
   await get('/api/simulations/{id}/result.json');
   await get('/api/simulations/{id}/series.csv');
 
-  void [bufferUrl, rootLink, firstJoint, fk, done, jobId, mapState, progress, eta, error, planStatus, sim, del];
+  // sweep.js: run a sweep, follow its job, draw its rows, re-plan a clicked cell, download the CSV
+  const sweep = await post('/api/sweeps', {
+    x: [1.5, 2, 2],
+    y: [-0.2, 0.2, 2],
+    request: { max_candidates: 50 },
+    srm: id,
+    monte_carlo: 0,
+    seed: 1,
+    radius: 0.1,
+    simulate: true,
+  });
+  const sweepId: string = sweep.id;
+  const { sweeps } = await get('/api/sweeps');
+  const listed = sweeps.map((s) => [s.id, s.state, s.params] as const);
+  const shown = await get('/api/sweeps/{id}');
+  const sweepState: string = shown.state;
+  const { rows } = await get('/api/sweeps/{id}/results');
+  const cell = rows.map((r) => [r.index, r.x, r.y, r.z, r.status, r.executable, r.margin, r.limit_ratio, r.worst_joint, r.release_speed,
+    r.pitch_deg, r.sim_status, r.sim_landing_error, r.mc_runs, r.mc_landed, r.mc_p90_error, r.mc_within, r.why] as const);
+  await get('/api/sweeps/{id}/results.csv');
+  const cellPlan = await post('/api/sweeps/{id}/cells/{index}/plan', {});
+  const cellPlanId: string | undefined = cellPlan.id;
+
+  void [bufferUrl, rootLink, firstJoint, fk, done, jobId, mapState, progress, eta, error, planStatus, sim, del,
+    sweepId, listed, sweepState, cell, cellPlanId];
 
   // stored.js: the lists of stored maps, plans and simulations, with delete
   await get('/api/plans');

@@ -241,8 +241,10 @@ async function start() {
       sim.clear();
       writeHash({ plan: p.id, sim: null });
       stored.refresh();
-      frameRobot(p.request?.target);
-      viewer.setPreset('oblique');
+      if (!app.keepCamera) {  // a cell clicked on the sweep map keeps the map's view
+        frameRobot(p.request?.target);
+        viewer.setPreset('oblique');
+      }
       if (plan.showMap.checked && p.srm && srm.map?.id !== p.srm) {
         // Drawn only when asked: the cloud hides the path.
         srm.refreshList().then(() => srm.load(p.srm)).catch(() => {});
@@ -293,8 +295,21 @@ async function start() {
     getSrm: () => plan.srmSel.value,
     onSweep: (job) => writeHash({ sweep: job.id }),
     onCellPlan: async (p, row, simulate) => {
-      await plan.show(p);
+      app.keepCamera = true;
+      try {
+        await plan.show(p);
+      } finally {
+        app.keepCamera = false;
+      }
       if (simulate) await sim.run();
+    },
+    // The robot and the whole map in view.
+    onDrawn: (cells) => {
+      const box = robot.bounds().clone();
+      for (const c of cells) box.expandByPoint(new THREE.Vector3(...c.center));
+      if (box.isEmpty()) return;
+      viewer.fit(box.expandByScalar(0.25));
+      viewer.setPreset('oblique');
     },
   });
   app.sweep = sweep;

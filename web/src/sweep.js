@@ -28,14 +28,15 @@ const FIELDS = [
 const DONE_STATES = ['done', 'failed', 'cancelled', 'interrupted'];
 
 export class SweepPanel {
-  constructor(root, { api, viewer, say, getPlanRequest, getSrm, onSweep, onCellPlan }) {
+  constructor(root, { api, viewer, say, getPlanRequest, getSrm, onSweep, onCellPlan, onDrawn }) {
     this.api = api;
     this.viewer = viewer;
     this.say = say ?? (() => {});
     this.getPlanRequest = getPlanRequest;  // the plan form's request (throws a FieldError when bad)
     this.getSrm = getSrm;  // the map chosen in the plan panel, or '' for the server's default
     this.onSweep = onSweep;  // (job): the sweep now shown (for the address)
-    this.onCellPlan = onCellPlan;  // (plan, row): a clicked cell's plan, to show and simulate
+    this.onCellPlan = onCellPlan;  // (plan, row, simulate): a clicked cell's plan, to show (and simulate)
+    this.onDrawn = onDrawn;  // (cells): the map is drawn (to frame it)
     this.sweep = null;
     this.rows = null;
     this.mesh = null;
@@ -263,6 +264,7 @@ export class SweepPanel {
     group.add(this.mesh, this.outline);
     this.viewer.setOverlay('sweep', group);
     this.recolor();
+    this.onDrawn?.(cells);
   }
 
   recolor() {

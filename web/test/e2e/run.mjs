@@ -10,7 +10,8 @@
 // (worst ratio first, a row click seeks); a 1000 m target keeps the robot in view; a
 // failed plan clears the old one; play back, simulate and see the landing error; plots
 // seek on click; reload and see plan, simulation and camera restored from the address;
-// stored lists with delete; keyboard shortcuts, dark theme, collapsed side panel;
+// stored lists with delete; keyboard shortcuts, dark theme, collapsed side panel; a 2 x 2
+// sweep drawn on the floor (colours, hover, a click loads the cell's plan and simulation);
 // download a screenshot; no console errors anywhere. Screenshots of each view at
 // 1440x900 and 1024x768 go to the artifacts directory. Exit code 0 only when every step
 // passed.
@@ -491,6 +492,86 @@ async function main() {
     await p.waitForFunction(() => document.body.dataset.ready, null, { timeout: 30000 });
     expect(await p.evaluate(() => document.documentElement.dataset.theme) === 'dark', 'prefers-color-scheme: dark is not followed');
     await ctx.close();
+  });
+
+  await step('sweep', 200000, async () => {
+    // A 2 x 2 sweep through the page: cells on the floor, coloured from the results table,
+    // grey where there is no plan; hover shows a cell, a click loads its plan and simulation.
+    await page.evaluate(() => { document.getElementById('sweep-panel').open = true; });
+    for (const [name, value] of [['x_min', '1.5'], ['x_max', '2'], ['x_n', '2'], ['y_min', '-0.2'], ['y_max', '0.2'], ['y_n', '2'],
+      ['monte_carlo', '0'], ['max_candidates', '50']]) await page.fill(`#sweep-form input[name="${name}"]`, value);
+    // bad input: marked on its own field, nothing submitted
+    await page.fill('#sweep-form input[name="x_n"]', '');
+    await page.click('#sweep-run');
+    expect(/required/.test(await fieldError('#sweep-form', 'x_n')), `an empty x count is not marked: ${await fieldError('#sweep-form', 'x_n')}`);
+    await page.fill('#sweep-form input[name="x_n"]', '2');
+    await page.click('#sweep-run');
+    await page.waitForFunction(() => document.getElementById('sweep-info').dataset.targets
+      || ['failed', 'cancelled', 'interrupted'].includes(document.getElementById('sweep-progress-text').dataset.state)
+      || /^not run/.test(document.getElementById('sweep-progress-text').textContent), null, { timeout: 180000 });
+    expect(await page.getAttribute('#sweep-info', 'data-targets') === '4', `the sweep did not finish: ${await page.textContent('#sweep-progress-text')}`);
+    const id = await page.evaluate(() => window.throwmap.sweep.sweep.id);
+    expect((await page.evaluate(() => location.hash)).includes(`sweep=${id}`), 'the address lacks the sweep');
+    const { rows } = await (await page.request.get(`${base}api/sweeps/${id}/results`)).json();
+    expect(rows.length === 4, `the results have ${rows.length} rows`);
+    const drawn = await page.evaluate(() => {
+      const m = window.throwmap.viewer.scene.getObjectByName('sweep-cells');
+      const p = m.geometry.getAttribute('position').array;
+      const c = m.geometry.getAttribute('color').array;
+      return [...Array(m.userData.cells).keys()].map((i) => ({
+        x: (p[18 * i] + p[18 * i + 6]) / 2, y: (p[18 * i + 1] + p[18 * i + 7]) / 2, z: p[18 * i + 2], rgb: [c[18 * i], c[18 * i + 1], c[18 * i + 2]] }));
+    });
+    expect(drawn.length === 4, `${drawn.length} cells drawn`);
+    const groundZ = await page.evaluate(() => window.throwmap.viewer.groundZ);
+    rows.forEach((r, i) => {
+      const d = drawn[i];
+      expect(Math.abs(d.x - r.x) < 1e-3 && Math.abs(d.y - r.y) < 1e-3, `cell ${i} at ${d.x}, ${d.y}, its target at ${r.x}, ${r.y}`);
+      expect(Math.abs(d.z - groundZ) < 0.02, `cell ${i} is not on the floor (z ${d.z}, floor ${groundZ})`);
+      const grey = d.rgb.every((v) => Math.abs(v - 0.6) < 1e-6);
+      const valued = r.status === 'ok' && Number.isFinite(r.margin);
+      expect(grey === !valued, `cell ${i} (status ${r.status}, margin ${r.margin}) is ${grey ? '' : 'not '}grey`);
+    });
+    expect(await page.getAttribute('#sweep-legend', 'data-column') === 'margin', 'the legend is not the margin\'s');
+    await page.selectOption('#sweep-color', 'sim_landing_error');
+    const landed = rows.filter((r) => r.status === 'ok' && Number.isFinite(r.sim_landing_error)).length;
+    expect(await page.getAttribute('#sweep-legend', 'data-valued') === String(landed), `the legend counts ${await page.getAttribute('#sweep-legend', 'data-valued')} landing errors, the table ${landed}`);
+    await page.selectOption('#sweep-color', 'margin');
+    // hover and click the cell of a planned target (else any), from above
+    await page.click('#cam-top');
+    const pick = Math.max(0, rows.findIndex((r) => r.status === 'ok'));
+    const at = await page.evaluate(([x, y, z]) => {
+      const v = window.throwmap.viewer;
+      const r = v.renderer.domElement.getBoundingClientRect();
+      const p = new (v.camera.position.constructor)(x, y, z).project(v.camera);
+      return [r.left + ((p.x + 1) / 2) * r.width, r.top + ((1 - p.y) / 2) * r.height];
+    }, [drawn[pick].x, drawn[pick].y, drawn[pick].z]);
+    await page.mouse.move(at[0], at[1]);
+    await page.waitForFunction(() => !document.getElementById('sweep-tip').hidden, null, { timeout: 5000 });
+    expect(await page.getAttribute('#sweep-tip', 'data-index') === String(rows[pick].index), `the tip shows cell ${await page.getAttribute('#sweep-tip', 'data-index')}, not ${rows[pick].index}`);
+    await shot('13-sweep');
+    await page.mouse.click(at[0], at[1]);
+    await page.waitForFunction(() => ['done', 'error'].includes(document.getElementById('sweep-cell-status').dataset.state), null, { timeout: 60000 });
+    expect(await page.getAttribute('#sweep-cell-status', 'data-state') === 'done', `the cell plan failed: ${await page.textContent('#sweep-cell-status')}`);
+    const planId = await page.getAttribute('#sweep-cell-status', 'data-plan');
+    const shownPlan = await page.evaluate(() => ({ id: window.throwmap.plan?.id, target: window.throwmap.plan?.request?.target, status: window.throwmap.plan?.status }));
+    expect(shownPlan.id === planId, `the plan panel shows ${shownPlan.id}, not the cell's ${planId}`);
+    expect(Math.abs(shownPlan.target[0] - rows[pick].x) < 1e-9 && Math.abs(shownPlan.target[1] - rows[pick].y) < 1e-9, `the cell plan aims at ${shownPlan.target}`);
+    expect(shownPlan.status === rows[pick].status, `the re-plan's status ${shownPlan.status} is not the sweep's ${rows[pick].status}`);
+    if (shownPlan.status === 'ok') {
+      await page.waitForFunction((pid) => window.throwmap.sim?.params?.plan === pid || window.throwmap.sim?.result?.plan === pid
+        || ['error', 'failed'].includes(document.getElementById('sim-status').dataset.state), planId, { timeout: 60000 });
+      expect(await page.getAttribute('#sim-status', 'data-state') === 'done', `the cell's simulation: ${await page.textContent('#sim-status')}`);
+      if (rows[pick].sim_status === 'landed') {
+        const err = Number(await page.getAttribute('#landing-error', 'data-error'));
+        expect(Math.abs(err - rows[pick].sim_landing_error) < 1e-6, `the cell's simulation landed ${err} m off, the sweep's ${rows[pick].sim_landing_error} m`);
+      }
+    }
+    await shot('14-sweep-cell');
+    // a reload brings the sweep back from the address
+    await page.reload();
+    await page.waitForFunction(() => document.body.dataset.ready, null, { timeout: 55000 });
+    await page.waitForFunction(() => window.throwmap.viewer.scene.getObjectByName('sweep-cells')?.userData.cells === 4, null, { timeout: 15000 });
+    expect(await page.evaluate(() => window.throwmap.sweep.sweep.id) === id, 'the sweep is not restored');
   });
 
   await step('screenshot-download', 20000, async () => {
