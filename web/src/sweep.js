@@ -76,7 +76,10 @@ export class SweepPanel {
     const canvas = viewer.renderer.domElement;
     this.raycaster = new THREE.Raycaster();
     let down = null;
-    canvas.addEventListener('pointerdown', (e) => { down = e.button === 0 ? [e.clientX, e.clientY] : null; });
+    canvas.addEventListener('pointerdown', (e) => {
+      down = e.button === 0 ? [e.clientX, e.clientY] : null;
+      this.tip.hidden = true;  // the view is about to move, or a cell to load
+    });
     canvas.addEventListener('pointerup', (e) => {
       if (down && Math.hypot(e.clientX - down[0], e.clientY - down[1]) < 5) {
         const i = this.pick(e);

@@ -512,7 +512,7 @@ async function main() {
     expect(await page.getAttribute('#sweep-info', 'data-targets') === '4', `the sweep did not finish: ${await page.textContent('#sweep-progress-text')}`);
     const id = await page.evaluate(() => window.throwmap.sweep.sweep.id);
     expect((await page.evaluate(() => location.hash)).includes(`sweep=${id}`), 'the address lacks the sweep');
-    const { rows } = await (await page.request.get(`${base}api/sweeps/${id}/results`)).json();
+    const { rows } = await page.evaluate(async (sid) => (await fetch(`api/sweeps/${sid}/results`)).json(), id);
     expect(rows.length === 4, `the results have ${rows.length} rows`);
     const drawn = await page.evaluate(() => {
       const m = window.throwmap.viewer.scene.getObjectByName('sweep-cells');
