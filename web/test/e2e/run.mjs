@@ -572,6 +572,16 @@ async function main() {
     await page.waitForFunction(() => document.body.dataset.ready, null, { timeout: 55000 });
     await page.waitForFunction(() => window.throwmap.viewer.scene.getObjectByName('sweep-cells')?.userData.cells === 4, null, { timeout: 15000 });
     expect(await page.evaluate(() => window.throwmap.sweep.sweep.id) === id, 'the sweep is not restored');
+    // a bigger sweep, cancelled while it runs
+    await page.evaluate(() => { document.getElementById('sweep-panel').open = true; });
+    for (const [name, value] of [['x_min', '1.5'], ['x_max', '3'], ['x_n', '6'], ['y_min', '-1'], ['y_max', '1'], ['y_n', '6'], ['max_candidates', '50']])
+      await page.fill(`#sweep-form input[name="${name}"]`, value);
+    await page.click('#sweep-run');
+    await page.waitForFunction(() => ['queued', 'running'].includes(document.getElementById('sweep-progress-text').dataset.state), null, { timeout: 15000 });
+    await page.click('#sweep-cancel');
+    await page.waitForFunction(() => ['cancelled', 'done', 'failed'].includes(document.getElementById('sweep-progress-text').dataset.state), null, { timeout: 60000 });
+    expect(await page.getAttribute('#sweep-progress-text', 'data-state') === 'cancelled', `the sweep was not cancelled: ${await page.textContent('#sweep-progress-text')}`);
+    expect(!(await page.isDisabled('#sweep-run')), 'the run button stays disabled after the cancel');
   });
 
   await step('screenshot-download', 20000, async () => {
