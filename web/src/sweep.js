@@ -152,10 +152,11 @@ export class SweepPanel {
     this.progressText.textContent = 'submitting…';
     try {
       const job = await this.api.post('sweeps', body);
+      this.showProgress(job);
       this.onSweep?.(job);
       await this.follow(job);
     } catch (e) {
-      const grid = e instanceof ApiError ? gridField(e.field) : null;
+      const grid = e instanceof ApiError ? gridField(e.field, e.detail) : null;
       this.form.showError(grid ? new ApiError({ status: e.status, error: e.error, detail: e.detail, field: grid }) : e, ['request', 'srm']);
       this.progressText.textContent = `not run: ${describeError(e)}`;
       this.say(this.progressText.textContent, 'error');

@@ -108,10 +108,13 @@ export function cellSummary(row) {
   return out;
 }
 
-// "x", "x[2]", "x.2" (the server's names for the grid) -> the form's own input.
-export function gridField(field) {
+// "x", "x[2]", "x.2" (the server's names for the grid) -> the form's own input; a bare "x"
+// goes where its message points ("n must be ...", "max must be ...", else min).
+export function gridField(field, detail = '') {
   const m = /^(x|y)(?:\[(\d+)\]|\.(\d+))?$/.exec(String(field ?? ''));
   if (!m) return null;
-  const i = Number(m[2] ?? m[3] ?? 0);
+  const part = m[2] ?? m[3];
+  const d = String(detail ?? '');
+  const i = part !== undefined ? Number(part) : /^n\b|\bn = |targets/.test(d) ? 2 : /^max\b/.test(d) ? 1 : 0;
   return `${m[1]}_${['min', 'max', 'n'][i] ?? 'n'}`;
 }

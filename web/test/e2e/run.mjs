@@ -504,11 +504,19 @@ async function main() {
     await page.fill('#sweep-form input[name="x_n"]', '');
     await page.click('#sweep-run');
     expect(/required/.test(await fieldError('#sweep-form', 'x_n')), `an empty x count is not marked: ${await fieldError('#sweep-form', 'x_n')}`);
+    // the server's 422 for an empty grid (n = 0) lands on the count it names
+    allowed = (text, url) => /status of 422/.test(text) && /\/api\/sweeps$/.test(url);
+    await page.fill('#sweep-form input[name="x_n"]', '0');
+    await page.click('#sweep-run');
+    await page.waitForFunction(() => /^not run/.test(document.getElementById('sweep-progress-text').textContent), null, { timeout: 10000 });
+    expect(/at least 1/.test(await fieldError('#sweep-form', 'x_n')), `n = 0 is not marked on x_n: ${await page.textContent('#sweep-progress-text')}`);
+    expect(await ariaInvalid('#sweep-form input[name="x_n"]') === 'true', 'x_n is not aria-invalid');
+    allowed = null;
     await page.fill('#sweep-form input[name="x_n"]', '2');
     await page.click('#sweep-run');
     await page.waitForFunction(() => document.getElementById('sweep-info').dataset.targets
       || ['failed', 'cancelled', 'interrupted'].includes(document.getElementById('sweep-progress-text').dataset.state)
-      || /^not run/.test(document.getElementById('sweep-progress-text').textContent), null, { timeout: 180000 });
+      || (/^not run/.test(document.getElementById('sweep-progress-text').textContent) && !document.getElementById('sweep-run').disabled), null, { timeout: 180000 });
     expect(await page.getAttribute('#sweep-info', 'data-targets') === '4', `the sweep did not finish: ${await page.textContent('#sweep-progress-text')}`);
     const id = await page.evaluate(() => window.throwmap.sweep.sweep.id);
     expect((await page.evaluate(() => location.hash)).includes(`sweep=${id}`), 'the address lacks the sweep');

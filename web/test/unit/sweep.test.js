@@ -97,7 +97,11 @@ test('a hovered cell says its plan, margin, simulation and why', () => {
 });
 
 test('grid errors from the server land on the grid inputs', () => {
-  assert.equal(gridField('x'), 'x_min');
+  assert.equal(gridField('x', 'must be finite'), 'x_min');
+  assert.equal(gridField('x', 'n must be at least 1 (an empty grid has no targets)'), 'x_n');
+  assert.equal(gridField('y', 'n = 1 needs min = max'), 'y_n');
+  assert.equal(gridField('y', 'max must be >= min'), 'y_max');
+  assert.equal(gridField('x', 'the grid has more than 10000 targets'), 'x_n');
   assert.equal(gridField('x[2]'), 'x_n');
   assert.equal(gridField('y.1'), 'y_max');
   assert.equal(gridField('monte_carlo'), null);
