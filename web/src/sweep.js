@@ -89,6 +89,7 @@ export class SweepPanel {
     });
     canvas.addEventListener('pointermove', (e) => { if (!e.buttons) this.hover(e); });
     canvas.addEventListener('pointerleave', () => { this.tip.hidden = true; });
+    new ResizeObserver(() => { this.tip.hidden = true; }).observe(viewer.container);  // placed for the old size
     this.refreshList();
   }
 
