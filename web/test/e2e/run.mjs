@@ -495,11 +495,11 @@ async function main() {
   });
 
   await step('sweep', 200000, async () => {
-    // A 2 x 2 sweep through the page: cells on the floor, coloured from the results table,
+    // A 2 x 2 sweep (2 Monte Carlo runs per target) through the page: cells on the floor, coloured from the results table,
     // grey where there is no plan; hover shows a cell, a click loads its plan and simulation.
     await page.evaluate(() => { document.getElementById('sweep-panel').open = true; });
     for (const [name, value] of [['x_min', '1.5'], ['x_max', '2'], ['x_n', '2'], ['y_min', '-0.2'], ['y_max', '0.2'], ['y_n', '2'],
-      ['monte_carlo', '0'], ['max_candidates', '50']]) await page.fill(`#sweep-form input[name="${name}"]`, value);
+      ['monte_carlo', '2'], ['max_candidates', '50']]) await page.fill(`#sweep-form input[name="${name}"]`, value);
     // bad input: marked on its own field, nothing submitted
     await page.fill('#sweep-form input[name="x_n"]', '');
     await page.click('#sweep-run');
@@ -543,6 +543,10 @@ async function main() {
     await page.selectOption('#sweep-color', 'sim_landing_error');
     const landed = rows.filter((r) => r.status === 'ok' && Number.isFinite(r.sim_landing_error)).length;
     expect(await page.getAttribute('#sweep-legend', 'data-valued') === String(landed), `the legend counts ${await page.getAttribute('#sweep-legend', 'data-valued')} landing errors, the table ${landed}`);
+    await page.selectOption('#sweep-color', 'mc_p90_error');
+    const scattered = rows.filter((r) => r.status === 'ok' && Number.isFinite(r.mc_p90_error)).length;
+    expect(rows.every((r) => r.status !== 'ok' || r.mc_runs === 2), `Monte Carlo runs per planned target: ${rows.map((r) => r.mc_runs)}`);
+    expect(await page.getAttribute('#sweep-legend', 'data-valued') === String(scattered), `the legend counts ${await page.getAttribute('#sweep-legend', 'data-valued')} p90 errors, the table ${scattered}`);
     await page.selectOption('#sweep-color', 'margin');
     // hover and click the cell of a planned target (else any), from above
     await page.click('#cam-top');
