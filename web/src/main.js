@@ -16,6 +16,7 @@ import { buildLinkShapes, RobotView, SET_COLORS } from './robot.js';
 import { SimPanel } from './sim.js';
 import { SrmPanel } from './srm.js';
 import { StoredPanel } from './stored.js';
+import { SweepPanel } from './sweep.js';
 import { PRESET_NAMES, Viewer } from './viewer.js';
 
 const api = new Api();
@@ -161,7 +162,7 @@ async function start() {
   const display = el('select', { id: 'display', onchange: () => { robot.setDisplay(display.value); viewer.requestRender(); } },
     el('option', { value: 'visual', text: 'shell meshes' }), el('option', { value: 'collision', text: 'collision proxies' }),
     el('option', { value: 'both', text: 'both (shells see-through)' }));
-  const toggles = ['robot', 'ground', 'target', 'srm', 'plan', 'simulation'].map((name) => el('label', {},
+  const toggles = ['robot', 'ground', 'target', 'srm', 'plan', 'simulation', 'sweep'].map((name) => el('label', {},
     el('input', { type: 'checkbox', checked: true, id: `show-${name}`,
       onchange: (e) => (name === 'robot' ? hideRobot(!e.target.checked) : viewer.setVisible(name, e.target.checked)) }), ` ${name}`));
   const shot = el('button', { type: 'button', id: 'screenshot', text: 'Save screenshot',
@@ -240,8 +241,10 @@ async function start() {
       sim.clear();
       writeHash({ plan: p.id, sim: null });
       stored.refresh();
-      frameRobot(p.request?.target);
-      viewer.setPreset('oblique');
+      if (!app.keepCamera) {  // a cell clicked on the sweep map keeps the map's view
+        frameRobot(p.request?.target);
+        viewer.setPreset('oblique');
+      }
       if (plan.showMap.checked && p.srm && srm.map?.id !== p.srm) {
         // Drawn only when asked: the cloud hides the path.
         srm.refreshList().then(() => srm.load(p.srm)).catch(() => {});
@@ -284,6 +287,32 @@ async function start() {
     },
   });
   app.simPanel = sim;
+
+  // Sweeps: the map on the floor; a clicked cell's plan (and its simulation) in the panels above.
+  const sweep = new SweepPanel($('#sweep-panel .body'), {
+    api, viewer, say,
+    getPlanRequest: () => plan.form.value(),
+    getSrm: () => plan.srmSel.value,
+    onSweep: (job) => writeHash({ sweep: job.id }),
+    onCellPlan: async (p, row, simulate) => {
+      app.keepCamera = true;
+      try {
+        await plan.show(p);
+      } finally {
+        app.keepCamera = false;
+      }
+      if (simulate) await sim.run();
+    },
+    // The robot and the whole map in view.
+    onDrawn: (cells) => {
+      const box = robot.bounds().clone();
+      for (const c of cells) box.expandByPoint(new THREE.Vector3(...c.center));
+      if (box.isEmpty()) return;
+      viewer.fit(box.expandByScalar(0.25));
+      viewer.setPreset('oblique');
+    },
+  });
+  app.sweep = sweep;
 
   const stored = new StoredPanel($('#stored-panel .body'), {
     api,
@@ -343,6 +372,7 @@ async function start() {
     if (want.map) await srm.load(want.map);
     if (want.plan) await show('plans', want.plan);
     if (want.sim) await sim.show(await api.get(`simulations/${encodeURIComponent(want.sim)}`));
+    if (want.sweep) await sweep.load(want.sweep);
   } catch (e) {
     say(`could not restore from the address: ${describeError(e)}`, 'error');
   }
