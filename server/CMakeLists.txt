@@ -9,6 +9,9 @@ set(THROWMAP_OPENAPI_JSON ${CMAKE_CURRENT_SOURCE_DIR}/openapi.json)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${THROWMAP_OPENAPI_JSON})
 file(READ ${THROWMAP_OPENAPI_JSON} THROWMAP_OPENAPI_TEXT)
 configure_file(${CMAKE_CURRENT_SOURCE_DIR}/openapi_embed.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/openapi_embed.cpp @ONLY)
+# The document is one raw string literal of about 70 kB: past the 65,536 characters the
+# standard asks compilers to accept (GCC and Clang both take it; Clang warns).
+set_source_files_properties(${CMAKE_CURRENT_BINARY_DIR}/openapi_embed.cpp PROPERTIES COMPILE_OPTIONS -Wno-overlength-strings)
 
 file(GLOB THROWMAP_SERVER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(throwmap_server STATIC ${THROWMAP_SERVER_SOURCES} ${CMAKE_CURRENT_BINARY_DIR}/openapi_embed.cpp)
