@@ -161,16 +161,6 @@ class ProgressBar {
   std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
 };
 
-// A gnuplot single-quoted string.
-std::string gp_quote(const std::string& text) {
-  std::string out = "'";
-  for (char c : text) {
-    if (c == '\'') out += "''";
-    else if (c != '\n' && c != '\r') out += c;
-  }
-  return out + "'";
-}
-
 // The heat map of one numeric column over the targets' floor positions (gnuplot, as Fig. 6):
 // a square per target coloured by the value, a cross where the row has none (no plan).
 render::GnuplotJob heatmap_job(const SweepTable& t, const std::string& column) {
@@ -203,8 +193,8 @@ render::GnuplotJob heatmap_job(const SweepTable& t, const std::string& column) {
   std::ostringstream gp;
   gp.precision(9);
   gp << "set terminal pngcairo size 1000,800 noenhanced font 'Sans,10'\nset output 'figure.png'\n"
-     << "set title " << gp_quote("throwmap sweep: " + column + " per target (x: no value)") << "\n"
-     << "set xlabel 'x (ahead) [m]'\nset ylabel 'y (left) [m]'\nset cblabel " << gp_quote(column) << "\n"
+     << "set title " << render::gnuplot_quote("throwmap sweep: " + column + " per target (x: no value)") << "\n"
+     << "set xlabel 'x (ahead) [m]'\nset ylabel 'y (left) [m]'\nset cblabel " << render::gnuplot_quote(column) << "\n"
      << "set size ratio -1\nset grid\nset key outside bottom center horizontal\n"
      << "set xrange [" << xlo - pad_x << ":" << xhi + pad_x << "]\nset yrange [" << ylo - pad_y << ":" << yhi + pad_y << "]\n"
      << "set palette defined (0 '#1a9850', 0.5 '#fee08b', 1 '#d73027')\n";
@@ -213,7 +203,7 @@ render::GnuplotJob heatmap_job(const SweepTable& t, const std::string& column) {
   // Squares sized to the cell pitch on the 1000 px wide canvas.
   const double ps = std::clamp(40.0 / std::max(nx, ny), 0.8, 6.0);
   std::string plot = "plot ";
-  if (with_value > 0) plot += "'cells.dat' using 1:2:3 with points pt 5 ps " + std::to_string(ps) + " lc palette title " + gp_quote(column);
+  if (with_value > 0) plot += "'cells.dat' using 1:2:3 with points pt 5 ps " + std::to_string(ps) + " lc palette title " + render::gnuplot_quote(column);
   if (with_value < static_cast<int>(t.rows.size()))
     plot += std::string(with_value > 0 ? ", " : "") + "'empty.dat' using 1:2 with points pt 2 ps 1.5 lc rgb '#555555' title 'no value'";
   gp << plot << "\n";

@@ -181,10 +181,7 @@ Image render_fig3(Renderer& renderer, const SceneSources& src, int width, int he
   return concat_horizontal(fa.get(), fb.get());
 }
 
-namespace {
-
-// A gnuplot single-quoted string ('' is a quote inside it).
-std::string gp_quote(const std::string& text) {
+std::string gnuplot_quote(const std::string& text) {
   std::string out = "'";
   for (char c : text) {
     if (c == '\'') out += "''";
@@ -192,6 +189,8 @@ std::string gp_quote(const std::string& text) {
   }
   return out + "'";
 }
+
+namespace {
 
 void put_number(std::ostream& out, double v) {
   if (std::isfinite(v)) out << v;
@@ -243,7 +242,7 @@ std::string run_gnuplot(const GnuplotJob& job) {
   {
     std::ofstream gp(dir.path() / "figure.gp");
     // Relative names in the job: gnuplot works in the temporary directory.
-    gp << "cd " << gp_quote(dir.path().string()) << "\n" << job.script;
+    gp << "cd " << gnuplot_quote(dir.path().string()) << "\n" << job.script;
     if (!gp.flush()) throw std::runtime_error("cannot write the gnuplot script in " + dir.path().string());
   }
   run_tool({"gnuplot", (dir.path() / "figure.gp").string()}, dir.path() / "gnuplot.log");
@@ -284,7 +283,7 @@ GnuplotJob fig6_gnuplot(const std::vector<Fig6Run>& runs, const std::string& joi
   gp << header_of(width, height);
   const int cols = static_cast<int>(runs.size());
   gp << "set multiplot layout 3," << cols << " columnsfirst title "
-     << gp_quote(joint + ": commanded vs simulated (measured)" + (cols > 1 ? ", one column per method" : "") +
+     << gnuplot_quote(joint + ": commanded vs simulated (measured)" + (cols > 1 ? ", one column per method" : "") +
                  "; dashed: the release")
      << "\n"
      << "set grid\nset key top left Left reverse opaque\nset xlabel 't [s]'\n";
@@ -298,14 +297,14 @@ GnuplotJob fig6_gnuplot(const std::vector<Fig6Run>& runs, const std::string& joi
       gp << "set arrow from " << sim.t_release << ", graph 0 to " << sim.t_release
          << ", graph 1 nohead dashtype 2 lc rgb '#888888'\n";
     for (int k = 0; k < 3; ++k) {
-      gp << "set title " << gp_quote(k == 0 && !runs[r].label.empty() ? runs[r].label : "") << "\n"
-         << "set ylabel " << gp_quote(ylabels[k]) << "\n";
+      gp << "set title " << gnuplot_quote(k == 0 && !runs[r].label.empty() ? runs[r].label : "") << "\n"
+         << "set ylabel " << gnuplot_quote(ylabels[k]) << "\n";
       // Common axes per row, so the methods compare at a glance.
       if (range[k].valid()) gp << "set yrange " << range[k].gnuplot() << "\n";
       else gp << "set autoscale y\n";
       gp << "plot 'run" << r << ".dat' using 1:" << 2 + 2 * k << " with lines lw 3.5 lc rgb '#e8686a' title "
-         << gp_quote(prefix + "commanded") << ", '' using 1:" << 3 + 2 * k
-         << " with lines lw 1.5 lc rgb '#1f77b4' title " << gp_quote(prefix + "simulated") << "\n";
+         << gnuplot_quote(prefix + "commanded") << ", '' using 1:" << 3 + 2 * k
+         << " with lines lw 1.5 lc rgb '#1f77b4' title " << gnuplot_quote(prefix + "simulated") << "\n";
     }
   }
   gp << "unset multiplot\n";
@@ -445,12 +444,12 @@ GnuplotJob fig2_gnuplot(const Fig2Data& d, int width, int height) {
   std::vector<std::string> plots;
   job.data.emplace_back("srm.dat", xz(d.srm_W));
   plots.push_back("'srm.dat' using 1:2 with points pt 7 ps 0.35 lc rgb '#8fb0e8' title " +
-                  gp_quote("SRM samples in the slab (" + std::to_string(d.srm_W.size()) + ")"));
+                  gnuplot_quote("SRM samples in the slab (" + std::to_string(d.srm_W.size()) + ")"));
   // The commanded path wide and light under the measured one, so both show where they agree.
   if (!d.commanded_W.empty()) {
     job.data.emplace_back("commanded.dat", xz(d.commanded_W));
     plots.push_back("'commanded.dat' using 1:2 with lines lw 6 lc rgb '#f4a0a0' title " +
-                    gp_quote("commanded hand path" + (d.method.empty() ? std::string() : " (" + d.method + " plan)")));
+                    gnuplot_quote("commanded hand path" + (d.method.empty() ? std::string() : " (" + d.method + " plan)")));
   }
   if (!d.simulated_W.empty()) {
     job.data.emplace_back("simulated.dat", xz(d.simulated_W));
@@ -465,7 +464,7 @@ GnuplotJob fig2_gnuplot(const Fig2Data& d, int width, int height) {
   if (!projected_line.empty()) {
     job.data.emplace_back("line_projected.dat", projected_line);
     plots.push_back("'line_projected.dat' using 1:2 with lines lw 2.5 dashtype 2 lc rgb '#14a03c' title " +
-                    gp_quote("L_d outside the slab, projected onto y_B = " + fmt(d.options.slab_y) + " (L_d spans y_B " +
+                    gnuplot_quote("L_d outside the slab, projected onto y_B = " + fmt(d.options.slab_y) + " (L_d spans y_B " +
                              fmt(d.line_y_lo) + " to " + fmt(d.line_y_hi) + " m)"));
   }
   if (d.commanded_release_W) {

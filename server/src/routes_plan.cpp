@@ -13,6 +13,7 @@
 #include "collision_entry.hpp"
 #include "job_wait.hpp"
 #include "json_util.hpp"
+#include "plan_defaults.hpp"
 #include "srm_jobs.hpp"
 #include "throwmap/actuator_limits.hpp"
 #include "throwmap/chain.hpp"
@@ -115,7 +116,7 @@ class Planning {
     const auto samples = static_cast<long long>(app_.config().default_srm_samples);
     std::optional<std::string> pending;
     for (const JobInfo& j : app_.jobs().list("srm")) {
-      if (!j.params.value("default", false) || j.params.value("samples", 0LL) != samples) continue;
+      if (!is_default_map(app_, j)) continue;
       if (j.state == JobState::kDone) return {j.id, true};
       if (!is_terminal(j.state) && !pending) pending = j.id;
     }
@@ -283,13 +284,8 @@ void add_plan_routes(App& app, Router& r) {
           ThrowRequest request = base;
           if (const auto it = body.find("request"); it != body.end() && !it->is_null()) {
             if (!it->is_object()) throw ApiError(400, "bad_request", "must be an object", "request");
-            ThrowRequestLimits limits;
-            limits.max_candidates = 5000;
-            limits.max_solutions = 32;
-            limits.max_budget_ms = 5000;  // a request holds a planner (and a thread) at most this long
-            limits.floor_z = app.profile().floor_z;  // a target [x, y] is on the robot's floor
             try {
-              request = throw_request_from_json(*it, app.model(), base, limits);
+              request = throw_request_from_json(*it, app.model(), base, request_limits(app));
             } catch (const InputError& e) {
               throw ApiError(422, "invalid_value", e.rule(), "request." + e.field());
             }

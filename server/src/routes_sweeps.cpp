@@ -8,6 +8,7 @@
 
 #include "collision_entry.hpp"
 #include "json_util.hpp"
+#include "plan_defaults.hpp"
 #include "srm_jobs.hpp"
 #include "throwmap/server/app.hpp"
 #include "throwmap/server/plan_store.hpp"
@@ -98,10 +99,8 @@ std::string map_of(App& app, const nlohmann::json& body) {
       throw ApiError(409, "conflict", std::string("the map is not built (job ") + to_string(info->state) + ")", "srm");
     return id;
   }
-  const auto samples = static_cast<long long>(app.config().default_srm_samples);
   for (const JobInfo& j : app.jobs().list("srm"))
-    if (j.params.value("default", false) && j.params.value("samples", 0LL) == samples && j.state == JobState::kDone)
-      return j.id;
+    if (is_default_map(app, j) && j.state == JobState::kDone) return j.id;
   throw ApiError(409, "conflict",
                  "the default map is not built yet: plan once (POST /api/plans) or build a map (POST /api/srm) and pass "
                  "its id",
@@ -116,13 +115,8 @@ SweepDefinition definition_of(const App& app, const nlohmann::json& params) {
   d.request = sweep_base_request(app.profile().floor_z + SimulationOptions{}.ball_radius);
   if (const auto it = params.find("request"); it != params.end() && !it->is_null()) {
     if (!it->is_object()) throw ApiError(400, "bad_request", "must be an object", "request");
-    ThrowRequestLimits limits;
-    limits.max_candidates = 5000;
-    limits.max_solutions = 32;
-    limits.max_budget_ms = 5000;
-    limits.floor_z = app.profile().floor_z;
     try {
-      d.request = throw_request_from_json(*it, app.model(), d.request, limits);
+      d.request = throw_request_from_json(*it, app.model(), d.request, request_limits(app));
     } catch (const InputError& e) {
       throw ApiError(422, "invalid_value", e.rule(), "request." + e.field());
     }
@@ -192,9 +186,10 @@ void add_sweep_routes(App& app, Router& r) {
           params["srm"] = map_of(app, body);
           // The template's own rules (and those against the map: the chain, q_initial) are
           // the planner's: one candidate of the first target finds them now, not mid-job.
+          // The map, loaded once, is the job's too.
+          const auto m = std::make_shared<const MapContext>(load_map(app, params["srm"].get<std::string>()));
           {
-            const MapContext m = load_map(app, params["srm"].get<std::string>());
-            ThrowPlanner planner(*m.world, *m.map, *m.index, app.profile().actuators);
+            ThrowPlanner planner(*m->world, *m->map, *m->index, app.profile().actuators);
             ThrowRequest probe = d.request;
             probe.p_WT.x() = d.grid.targets.front().x;
             probe.p_WT.y() = d.grid.targets.front().y;
@@ -207,9 +202,7 @@ void add_sweep_routes(App& app, Router& r) {
             }
           }
           App* a = &app;
-          const std::string id = app.jobs().submit(kKind, params, [a, params, d](JobContext& ctx) {
-            ctx.progress(0.0, "loading the map");
-            const MapContext m = load_map(*a, params["srm"].get<std::string>());
+          const std::string id = app.jobs().submit(kKind, params, [a, m, d](JobContext& ctx) {
             std::vector<std::size_t> indices(d.grid.targets.size());
             for (std::size_t i = 0; i < indices.size(); ++i) indices[i] = i;
             // The targets' threads come from the process's budget (the rows do not depend on it).
@@ -223,7 +216,7 @@ void add_sweep_routes(App& app, Router& r) {
             SweepTable table;
             table.definition = to_json(d, a->model());
             try {
-              table.rows = run_sweep(sweep_context(*a, m), d, indices, options);
+              table.rows = run_sweep(sweep_context(*a, *m), d, indices, options);
             } catch (const SimulationCancelled&) {
               throw JobCancelled{};
             }

@@ -34,6 +34,8 @@ struct GnuplotJob {
 // Runs the job in a private temporary directory and returns the PNG's bytes.
 // RenderError kToolMissing without gnuplot, kToolFailed when it fails.
 std::string run_gnuplot(const GnuplotJob& job);
+// `text` as a gnuplot single-quoted string ('' is a quote inside it; line breaks dropped).
+std::string gnuplot_quote(const std::string& text);
 
 // A piece of a polyline, in the slab's frame, either inside the slab (points as given)
 // or outside it and projected onto the slab's centre plane (coordinate `axis` set to
