@@ -177,12 +177,42 @@ class Problem {
     return true;
   }
 
-  VecX torque(const LineState& st, std::size_t n) {
+  // The servo's cubic reference has, at pose n, the central difference as its velocity and
+  // two one-sided accelerations (throw_feasibility.cpp): side 0 the end of the period
+  // before, (-c_{n-2} + 4 c_{n-1} - 5 c_n + 2 c_{n+1}) / T_r^2, side 1 the start of the one
+  // after, (2 c_{n-1} - 5 c_n + 4 c_{n+1} - c_{n+2}) / T_r^2; neighbours at rest beyond
+  // an entry or a stop.
+  std::vector<std::pair<int, double>> acceleration_stencil(int n, int side) const {
+    std::vector<std::pair<int, double>> w;
+    auto add = [&](int k, double c) {
+      k = std::clamp(k, 0, P_ - 1);
+      for (auto& [kk, cc] : w)
+        if (kk == k) {
+          cc += c;
+          return;
+        }
+      w.emplace_back(k, c);
+    };
+    const int s = side == 0 ? 1 : -1;  // mirror images of each other
+    add(n - 2 * s, -1.0);
+    add(n - s, 4.0);
+    add(n, -5.0);
+    add(n + s, 2.0);
+    return w;
+  }
+
+  // A side is judged where its stencil stays on known poses: beyond an entry's first pose
+  // and a stop's last one the arm is at rest; without them the neighbours are unknown.
+  bool side_known(int n, int side) const { return side == 0 ? (K_ > 0 || n >= 2) : (S_ > 0 || n + 2 <= P_ - 1); }
+
+  VecX torque(const LineState& st, std::size_t n, int side) {
     const VecX& q = st.q[n];
     const VecX& q_b = st.q[uz(before(static_cast<int>(n)))];
     const VecX& q_a = st.q[uz(after(static_cast<int>(n)))];
     const VecX qd = (q_a - q_b) / (2 * T_r_);
-    const VecX qdd = (q_a - 2 * q + q_b) / (T_r_ * T_r_);
+    VecX qdd = VecX::Zero(q.size());
+    for (const auto& [k, w] : acceleration_stencil(static_cast<int>(n), side)) qdd += w * st.q[uz(k)];
+    qdd /= T_r_ * T_r_;
     const bool held = static_cast<int>(n) <= dyn_.release_point;
     const VecX tau = inverse_dynamics(model_, q, qd, qdd, held ? dyn_.with_ball : without_ball_, data_);
     VecX tc = chain_values(tau, chain_.q_indices);
@@ -191,6 +221,7 @@ class Problem {
   }
 
   void evaluate(LineState& st) {
+    P_ = static_cast<int>(st.q.size());
     st.velocity_ratio = st.torque_ratio = 0;
     const VecX scale = T_r_ * dyn_.v_max;
     for (std::size_t n = 1; n < st.q.size(); ++n) {
@@ -199,7 +230,10 @@ class Problem {
     }
     double torque_share_ratio = 0;
     for (std::size_t n = uz(first_torque_point()); static_cast<int>(n) <= last_torque_point(); ++n) {
-      const double r = torque(st, n).cwiseQuotient(dyn_.tau_max).cwiseAbs().maxCoeff();
+      double r = 0;
+      for (int side = 0; side < 2; ++side)
+        if (side_known(static_cast<int>(n), side))
+          r = std::max(r, torque(st, n, side).cwiseQuotient(dyn_.tau_max).cwiseAbs().maxCoeff());
       st.torque_ratio = std::max(st.torque_ratio, r);
       torque_share_ratio = std::max(torque_share_ratio, r / torque_share(static_cast<int>(n)));
     }
@@ -328,12 +362,12 @@ class Problem {
         for (const double sign : {1.0, -1.0})
           add_row(GLP_UP, -sign * dc, {{col(n, i), sign * sc}, {col(n - 1, i), -sign * sc}, {col_t, -1.0}});
       }
-    // Torque, scaled: +-(tau_n + A_n (d_{n+1} - 2 d_n + d_{n-1}) / T_r^2) / (a_tau tau_max) <= t,
-    // A_n = M(q_n) + J_a on the chain, M by unit accelerations without gravity.
+    // Torque on both sides of each pose, scaled:
+    // +-(tau_n + A_n (stencil of d) / T_r^2) / (a_tau tau_max) <= t, A_n = M(q_n) + J_a on
+    // the chain, M by unit accelerations without gravity.
     DynamicsOptions inertia_only = dyn_.with_ball;
     inertia_only.gravity = 0.0;
     for (int n = first_torque_point(); n <= last_torque_point(); ++n) {
-      const VecX tau = torque(st, uz(n));
       MatX A(nc, nc);
       const VecX zero = VecX::Zero(model_.nq());
       for (int j = 0; j < nc; ++j) {
@@ -344,21 +378,21 @@ class Problem {
       }
       A.diagonal() += dyn_.armature;
       const double k2 = 1.0 / (T_r_ * T_r_);
-      for (int i = 0; i < nc; ++i) {
-        const double sc = 1.0 / (torque_share(n) * dyn_.tau_max[i]);
-        for (const double sign : {1.0, -1.0}) {
-          terms.clear();
-          // c_{n+1} - 2 c_n + c_{n-1}, the neighbours at rest beyond an entry or a stop.
-          for (int j = 0; j < nc; ++j) {
-            const double a = sign * sc * A(i, j) * k2;
-            const int nb = before(n), na = after(n);
-            double w_n = -2 * a;
-            if (nb == n) w_n += a; else terms.emplace_back(col(nb, j), a);
-            if (na == n) w_n += a; else terms.emplace_back(col(na, j), a);
-            terms.emplace_back(col(n, j), w_n);
+      for (int side = 0; side < 2; ++side) {
+        if (!side_known(n, side)) continue;
+        const VecX tau = torque(st, uz(n), side);
+        const auto stencil = acceleration_stencil(n, side);
+        for (int i = 0; i < nc; ++i) {
+          const double sc = 1.0 / (torque_share(n) * dyn_.tau_max[i]);
+          for (const double sign : {1.0, -1.0}) {
+            terms.clear();
+            for (int j = 0; j < nc; ++j) {
+              const double a = sign * sc * A(i, j) * k2;
+              for (const auto& [k, w] : stencil) terms.emplace_back(col(k, j), a * w);
+            }
+            terms.emplace_back(col_t, -1.0);
+            add_row(GLP_UP, -sign * sc * tau[i], terms);
           }
-          terms.emplace_back(col_t, -1.0);
-          add_row(GLP_UP, -sign * sc * tau[i], terms);
         }
       }
     }

@@ -13,11 +13,13 @@
 namespace throwmap::detail {
 
 // Peak torque / limit over commands [k0, k1) of a full trajectory q (rest before the
-// first and after the last command), with the ball held up to release_step. Uses the same
+// first and after the last command, unless rest_before / rest_after say q is a part of a
+// trajectory whose commands beyond it are unknown: then the sides of the reference that
+// reach beyond q are not judged), with the ball held up to release_step. Uses the same
 // differences and torque model as trajectory_feasibility. limits.max_torque 0 = unknown.
 double torque_ratio_window(const Model& model, const std::vector<int>& chain_q, const PointMass& ball,
                            const std::vector<VecX>& q, int k0, int k1, double T_r, int release_step, double gravity,
-                           const ActuatorLimits& limits, KinematicsData& data);
+                           const ActuatorLimits& limits, KinematicsData& data, bool rest_before, bool rest_after);
 
 // Moves a candidate's line, commands and report into the plan (both methods keep the best).
 void adopt_candidate(ThrowPlan& out, ThrowPlan&& cand);

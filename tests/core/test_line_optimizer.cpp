@@ -70,12 +70,27 @@ Ratios recompute(const Arm& A, const std::vector<VecX>& q, double T_r, int relea
     r.velocity = std::max(r.velocity, ((A.chain_part(q[n]) - A.chain_part(q[n - 1])) / T_r).cwiseQuotient(A.dyn.v_max).cwiseAbs().maxCoeff());
   DynamicsOptions without = A.dyn.with_ball;
   without.payload = PointMass{};
-  for (std::size_t n = 1; n + 1 < q.size(); ++n) {
-    const VecX qd = (q[n + 1] - q[n - 1]) / (2 * T_r), qdd = (q[n + 1] - 2 * q[n] + q[n - 1]) / (T_r * T_r);
-    const VecX tau = inverse_dynamics(A.model, q[n], qd, qdd,
-                                      static_cast<int>(n) <= release_point ? A.dyn.with_ball : without, kin);
-    const VecX tc = A.chain_part(tau) + A.dyn.armature.cwiseProduct(A.chain_part(qdd));
-    r.torque = std::max(r.torque, tc.cwiseQuotient(A.dyn.tau_max).cwiseAbs().maxCoeff());
+  // The torque along the servo's reference: the Catmull-Rom segment through the poses
+  // (held beyond the first and the last), whose second derivative is, on segment
+  // [p0, p1] with tangents m0, m1, ((12s - 6) p0 + (6s - 4) m0 + (6 - 12s) p1 + (6s - 2) m1) / T_r^2,
+  // taken at both ends of the segments that meet at pose n.
+  const int P = static_cast<int>(q.size());
+  auto Q = [&](int i) -> const VecX& { return q[static_cast<std::size_t>(std::clamp(i, 0, P - 1))]; };
+  auto hermite_acc = [&](int k, double s) {
+    const VecX m0 = 0.5 * (Q(k + 1) - Q(k - 1)), m1 = 0.5 * (Q(k + 2) - Q(k));
+    return VecX(((12 * s - 6) * Q(k) + (6 * s - 4) * m0 + (6 - 12 * s) * Q(k + 1) + (6 * s - 2) * m1) / (T_r * T_r));
+  };
+  for (int n = 1; n + 1 < P; ++n) {
+    const VecX qd = (Q(n + 1) - Q(n - 1)) / (2 * T_r);
+    // Only the sides whose segment lies on the line (nothing is known beyond its ends).
+    std::vector<VecX> sides;
+    if (n >= 2) sides.push_back(hermite_acc(n - 1, 1.0));
+    if (n + 2 <= P - 1) sides.push_back(hermite_acc(n, 0.0));
+    for (const VecX& qdd : sides) {
+      const VecX tau = inverse_dynamics(A.model, Q(n), qd, qdd, n <= release_point ? A.dyn.with_ball : without, kin);
+      const VecX tc = A.chain_part(tau) + A.dyn.armature.cwiseProduct(A.chain_part(qdd));
+      r.torque = std::max(r.torque, tc.cwiseQuotient(A.dyn.tau_max).cwiseAbs().maxCoeff());
+    }
   }
   return r;
 }

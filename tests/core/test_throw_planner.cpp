@@ -189,22 +189,29 @@ TEST(ThrowPlanner, ExecutableMethodIsWithinThePhysicalLimits) {
   EXPECT_TRUE(p.why.empty());
   EXPECT_EQ(p.stopped_by, "solutions");
   // Independent re-derivation: backward-difference speeds and inverse dynamics + J_a qdd
-  // at the central differences, the ball held to release_step, rest at both ends.
+  // on the reference the servo follows (the Catmull-Rom cubic through the commands, rest
+  // at both ends): at each command, the central-difference velocity and the second
+  // derivative of the Hermite segments on either side, the ball held to release_step.
   const ActuatorLimits& L = planner.limits();
   const VecX Ja = L.armature();
   KinematicsData kin(H->model);
   const auto M = static_cast<int>(p.q.size());
   auto at = [&](int k) { return p.q[static_cast<std::size_t>(std::clamp(k, 0, M - 1))]; };
   double worst = 0;
+  auto hermite_acc = [&](int k, double s) {
+    const VecX m0 = 0.5 * (at(k + 1) - at(k - 1)), m1 = 0.5 * (at(k + 2) - at(k));
+    return VecX(((12 * s - 6) * at(k) + (6 * s - 4) * m0 + (6 - 12 * s) * at(k + 1) + (6 * s - 2) * m1) /
+                (r.T_r * r.T_r));
+  };
   for (int k = 0; k < M; ++k) {
-    const VecX qd = (at(k + 1) - at(k - 1)) / (2 * r.T_r), qdd = (at(k + 1) - 2 * at(k) + at(k - 1)) / (r.T_r * r.T_r);
+    const VecX qd = (at(k + 1) - at(k - 1)) / (2 * r.T_r);
     DynamicsOptions dyn;
     if (k <= p.release_step) dyn.payload = {planner.chain().tip_link, planner.chain().p_TP, r.ball_mass};
-    const VecX tau = inverse_dynamics(H->model, at(k), qd, qdd, dyn, kin) + Ja.cwiseProduct(qdd);
-    for (int qi : p.chain_q) {
-      worst = std::max(worst, std::abs(at(k)[qi] - at(k - 1)[qi]) / r.T_r / L.max_velocity[qi]);
-      worst = std::max(worst, std::abs(tau[qi]) / L.max_torque[qi]);
+    for (const VecX& qdd : {hermite_acc(k - 1, 1.0), hermite_acc(k, 0.0)}) {
+      const VecX tau = inverse_dynamics(H->model, at(k), qd, qdd, dyn, kin) + Ja.cwiseProduct(qdd);
+      for (int qi : p.chain_q) worst = std::max(worst, std::abs(tau[qi]) / L.max_torque[qi]);
     }
+    for (int qi : p.chain_q) worst = std::max(worst, std::abs(at(k)[qi] - at(k - 1)[qi]) / r.T_r / L.max_velocity[qi]);
   }
   EXPECT_NEAR(worst, p.limit_ratio, 1e-9);
   EXPECT_LE(worst, 1.0);
