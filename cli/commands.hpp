@@ -19,6 +19,7 @@ namespace throwmap::cli {
 // Options shared by all subcommands (accepted before or after the subcommand).
 struct GlobalOptions {
   std::string model_path;  // URDF; empty = the embedded Hubo KHR-4
+  std::string root_link;   // hold the robot at this link (ModelLoadOptions::root_link); empty = the URDF's root
   int threads = 0;         // 0 = all cores
   std::string robot_path;  // robot profile JSON; empty = derived (robot_profile.hpp)
   std::string floating_base = "fix";  // fix | refuse

@@ -22,6 +22,7 @@ Model load_model_once(const GlobalOptions& global) {
     options.floating_base = FloatingBase::kRefuse;
   else if (global.floating_base != "fix")
     throw InputError("--floating-base", "must be fix or refuse, got '" + global.floating_base + "'");
+  options.root_link = global.root_link;
   Model model =
       load_model(global.model_path.empty() ? hubo_urdf_path() : std::filesystem::path(global.model_path), options);
   for (const std::string& j : model.fixed_floating_joints)
@@ -130,7 +131,7 @@ constexpr const char* kExitCodeHelp =
     "whose ball did not land or whose run went non-finite); 2 usage error or bad input (unknown or\n"
     "misplaced option, value out of range, missing required option, unreadable or malformed input,\n"
     "unwritable output); 69 rendering unavailable (no EGL / gnuplot / ffmpeg); 70 internal error.\n"
-    "Global options (--model, --robot, --threads, --floating-base, --acm-cache) go before or after the subcommand.";
+    "Global options (--model, --root, --robot, --threads, --floating-base, --acm-cache) go before or after the subcommand.";
 
 // Every CLI11 parse error is a usage error (CLI11's own codes are 100+); help and version are
 // successes. The one place CLI11's parse errors are mapped.
@@ -152,6 +153,9 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   cli::GlobalOptions global;
   app.add_option("--model", global.model_path, "URDF of the robot (default: the embedded Hubo KHR-4)");
+  app.add_option("--root", global.root_link,
+                 "Hold the robot at this link instead of the URDF's root (the Hubo: Hip, so the torso yaw TY turns "
+                 "the upper body); the world frame stays the URDF root's at the home pose");
   app.add_option("--threads", global.threads, "Worker threads (0 = all cores)")->check(CLI::Range(0, 256));
   app.add_option("--robot", global.robot_path,
                  "Robot profile JSON (chains, rest pose, floor, actuators, ACM; `throwmap model profile` writes one); "

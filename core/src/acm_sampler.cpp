@@ -95,7 +95,7 @@ AllowedCollisionMatrix sample_acm(const Model& model, const CollisionOptions& op
   acm.samples = samples;
   acm.mode = to_string(options.mode);
   acm.inflation = options.inflation;
-  acm.model_hash = model.hash();
+  acm.model_hash = model.collision_hash();
   if (stats) *stats = std::move(local);
   return acm;
 }

@@ -84,7 +84,7 @@ AllowedCollisionMatrix adjacent_acm(const Model& model) {
       const int ga = find(a), gb = find(b);
       if (ga == gb || group_adjacent[static_cast<std::size_t>(ga * n + gb)]) acm.set(a, b, AllowReason::kAdjacent);
     }
-  acm.model_hash = model.hash();
+  acm.model_hash = model.collision_hash();
   return acm;
 }
 
@@ -123,7 +123,7 @@ std::string acm_to_json(const AllowedCollisionMatrix& acm, const Model& model) {
   json stats = json::object();
   for (const auto& [r, count] : acm.stats()) stats[to_string(r)] = count;
   const json out{{"model", model.name},
-                 {"model_hash", hash_to_hex(acm.model_hash != 0 ? acm.model_hash : model.hash())},
+                 {"model_hash", hash_to_hex(acm.model_hash != 0 ? acm.model_hash : model.collision_hash())},
                  {"seed", acm.seed},
                  {"samples", acm.samples},
                  {"mode", acm.mode},
@@ -186,7 +186,7 @@ std::optional<AllowedCollisionMatrix> try_load_default_acm(const Model& model, s
     return std::nullopt;
   }
   try {
-    return load_acm(model, path, model.hash());
+    return load_acm(model, path, model.collision_hash());
   } catch (const InputError& e) {
     why = e.what();
     return std::nullopt;

@@ -157,10 +157,19 @@ void ThrowPlanner::Impl::plan_executable(ThrowPlan& out, int N, Clock::time_poin
     out.why = "no launch at this pitch reaches the target from the release point";
     return;
   }
+  // The arm's frame at a pose: fixed, unless chain joints above the shoulder (a torso
+  // yaw) turn it.
+  auto arm_at = [&](const VecX& q) {
+    if (!arm.moves_with_chain) return arm;
+    update_kinematics(model, q, kin);
+    return posed(arm, kin.X_WL);
+  };
   std::vector<std::uint32_t> pool;
-  for (std::size_t k = 0; k < map.size(); ++k)
-    if (matches_style(r.style, arm, X_WB * map.point(k).cast<double>(), out.release.V_W))
+  for (std::size_t k = 0; k < map.size(); ++k) {
+    const ArmFrame a = arm.moves_with_chain ? arm_at(srm_configuration(binding, map.joints(k))) : arm;
+    if (matches_style(r.style, a, X_WB * map.point(k).cast<double>(), out.release.V_W))
       pool.push_back(static_cast<std::uint32_t>(k));
+  }
   out.style_pool = pool.size();
 
   VelocityCapability capability(static_cast<int>(nc));
@@ -206,14 +215,15 @@ void ThrowPlanner::Impl::plan_executable(ThrowPlan& out, int N, Clock::time_poin
     std::vector<VecX> probe = ramp;
     probe.insert(probe.end(), line_q.begin(), line_q.begin() + std::min<int>(3, N + 1));
     const int K = static_cast<int>(ramp.size());
-    return detail::torque_ratio_window(model, chain_q, ball, probe, 0, K + 1, r.T_r, K + rel, r.gravity, limits, kin);
+    return detail::torque_ratio_window(model, chain_q, ball, probe, 0, K + 1, r.T_r, K + rel, r.gravity, limits, kin,
+                                       true, false);
   };
   auto stop_torque = [&](const std::vector<VecX>& line_q, const std::vector<VecX>& ramp) {
     std::vector<VecX> probe(line_q.end() - std::min<int>(3, N + 1), line_q.end());
     const int k0 = static_cast<int>(probe.size()) - 1;
     probe.insert(probe.end(), ramp.begin(), ramp.end());
     return detail::torque_ratio_window(model, chain_q, ball, probe, k0, static_cast<int>(probe.size()), r.T_r, -1,
-                                       r.gravity, limits, kin);
+                                       r.gravity, limits, kin, false, true);
   };
   auto all_within_limits = [&](const std::vector<VecX>& poses) {
     return std::all_of(poses.begin(), poses.end(), [&](const VecX& q) { return model.within_limits(q, 1e-9); });
@@ -276,7 +286,7 @@ void ThrowPlanner::Impl::plan_executable(ThrowPlan& out, int N, Clock::time_poin
       reject(RejectReason::kStyleRegion);
       return Tried::kDone;
     }
-    if (!matches_style(r.style, arm, here.p_WR, V.V_W)) {
+    if (!matches_style(r.style, arm_at(q_s), here.p_WR, V.V_W)) {
       reject(RejectReason::kStyleRegion);
       return Tried::kDone;
     }
@@ -305,7 +315,7 @@ void ThrowPlanner::Impl::plan_executable(ThrowPlan& out, int N, Clock::time_poin
     // together with its entry (and let it slide), following its release point with V_e.
     std::vector<VecX> optimised_entry, optimised_stop;
     if (line.max_velocity_ratio > kLineSpeedShare ||
-        (N >= 2 && detail::torque_ratio_window(model, chain_q, ball, line.q, 1, N, r.T_r, rel, r.gravity, limits, kin) > 1.0)) {
+        (N >= 2 && detail::torque_ratio_window(model, chain_q, ball, line.q, 1, N, r.T_r, rel, r.gravity, limits, kin, false, false) > 1.0)) {
       if (!optimise) return Tried::kDeferred;
       optimised_entry = entry_guess(line.q, rel);
       optimised_stop = stop_guess(line.q);
@@ -319,7 +329,7 @@ void ThrowPlanner::Impl::plan_executable(ThrowPlan& out, int N, Clock::time_poin
         return Tried::kDone;
       }
       ++out.lines_optimised;
-      if (!matches_style(r.style, arm, line_W[uz(rel)], V.V_W)) {
+      if (!matches_style(r.style, arm_at(line.q[uz(rel)]), line_W[uz(rel)], V.V_W)) {
         reject(RejectReason::kStyleRegion);
         return Tried::kDone;
       }
@@ -335,7 +345,7 @@ void ThrowPlanner::Impl::plan_executable(ThrowPlan& out, int N, Clock::time_poin
       return Tried::kDone;
     }
     // Torque along the line alone (its interior points, where both neighbours are known).
-    if (N >= 2 && detail::torque_ratio_window(model, chain_q, ball, line.q, 1, N, r.T_r, rel, r.gravity, limits, kin) > 1.0) {
+    if (N >= 2 && detail::torque_ratio_window(model, chain_q, ball, line.q, 1, N, r.T_r, rel, r.gravity, limits, kin, false, false) > 1.0) {
       reject(RejectReason::kLineTorque);
       return Tried::kDone;
     }
@@ -462,7 +472,7 @@ void ThrowPlanner::Impl::plan_executable(ThrowPlan& out, int N, Clock::time_poin
       std::vector<VecX> probe = setup_q;
       probe.push_back(entry_q.front());
       if (detail::torque_ratio_window(model, chain_q, ball, probe, 0, static_cast<int>(probe.size()), r.T_r,
-                                      static_cast<int>(probe.size()), r.gravity, limits, kin) <= 1.0)
+                                      static_cast<int>(probe.size()), r.gravity, limits, kin, true, false) <= 1.0)
         setup_ok = true;
     }
     if (!setup_ok) {

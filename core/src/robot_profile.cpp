@@ -197,7 +197,7 @@ json actuators_to_json(const ActuatorLimits& a, const Model& model) {
 }
 
 fs::path acm_cache_path(const Model& model, CollisionMode mode, const fs::path& dir) {
-  return dir / "acm" / (hash_to_hex(model.hash()) + "-" + to_string(mode) + ".json");
+  return dir / "acm" / (hash_to_hex(model.collision_hash()) + "-" + to_string(mode) + ".json");
 }
 
 }  // namespace
@@ -297,7 +297,7 @@ AllowedCollisionMatrix profile_acm(const Model& model, const RobotProfile& profi
     if (note) *note = s;
   };
   if (!profile.acm_path.empty()) {
-    AllowedCollisionMatrix acm = load_acm(model, profile.acm_path, model.hash());
+    AllowedCollisionMatrix acm = load_acm(model, profile.acm_path, model.collision_hash());
     if (!acm.mode.empty() && acm.mode != to_string(mode))
       say("the profile's ACM " + profile.acm_path + " was sampled in " + acm.mode + " mode, used for " + to_string(mode));
     return acm;
@@ -311,7 +311,7 @@ AllowedCollisionMatrix profile_acm(const Model& model, const RobotProfile& profi
     const fs::path p = acm_cache_path(model, mode, options.cache_dir);
     if (fs::exists(p)) {
       try {
-        AllowedCollisionMatrix acm = load_acm(model, p, model.hash());
+        AllowedCollisionMatrix acm = load_acm(model, p, model.collision_hash());
         if (acm.mode == to_string(mode) && acm.inflation == co.inflation && acm.samples == options.acm_samples &&
             acm.seed == options.acm_seed)
           return acm;

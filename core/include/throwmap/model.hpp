@@ -95,6 +95,13 @@ struct Model {
   // URDF floating joints loaded as fixed joints at their origin (ModelLoadOptions::floating_base).
   std::vector<std::string> fixed_floating_joints;
 
+  // Set by reroot() (model_reroot.hpp): the link the robot is held at, and hash() of the
+  // tree before it. Re-rooting moves no link relative to another, so an allowed-collision
+  // matrix sampled for that tree holds for this one: collision_hash() is its hash.
+  std::string reroot_link;
+  std::uint64_t loaded_hash = 0;
+  std::uint64_t collision_hash() const { return loaded_hash != 0 ? loaded_hash : hash(); }
+
   // Named configurations from the `poses.json` beside the URDF (like SRDF group states);
   // not part of hash(): they change no geometry.
   std::map<std::string, VecX> named_poses;

@@ -21,6 +21,9 @@ struct ModelLoadOptions {
   std::map<std::string, std::filesystem::path> package_dirs;
   bool load_visual_meshes = true;
   bool load_collision_meshes = true;
+  // Hold the robot at this link instead of the URDF's root (reroot(), at the home pose
+  // after poses.json is read); empty: the URDF's root.
+  std::string root_link;
 };
 
 // A `poses.json` beside the URDF adds named configurations (Model::named_poses).
