@@ -39,8 +39,8 @@ struct PlanCliOptions {
   std::string chain_base;  // empty: the profile's (the tree's) base for the tip
   std::string chain_tip;   // empty: the profile's first arm (the Hubo: rightHandGrasp)
   std::string static_json;
-  std::uint64_t srm_samples = 100000;
-  std::uint64_t srm_seed = 1;
+  std::uint64_t srm_samples = kDefaultMapSamples;
+  std::uint64_t srm_seed = kDefaultMapSeed;
 };
 
 // --request: a file, '-' for stdin, or the JSON itself when it starts with '{'.
@@ -79,9 +79,7 @@ void run_plan(const PlanCliOptions& o, const GlobalOptions& global) {
   }
   ThrowRequest request = base;
   if (!o.request_path.empty()) {
-    ThrowRequestLimits limits;
-    limits.floor_z = robot.profile.floor_z;  // [x, y] targets lie on the robot's floor
-    request = read_throw_request(model, o.request_path, base, limits);
+    request = read_throw_request(model, o.request_path, base, robot.context.request_limits());
   } else if (o.preset.empty()) {
     throw InputError("plan", "give --request FILE (or '-' or the JSON) or --preset paper|paper-executable");
   }
@@ -107,18 +105,14 @@ void run_plan(const PlanCliOptions& o, const GlobalOptions& global) {
   } else {
     world_storage.emplace(model, CollisionOptions{}, robot_acm(robot, o.acm, CollisionMode::kProxy));
     const ArmChain arm = select_chain(robot, o.chain_base, o.chain_tip);
+    const std::map<std::string, double> statics = static_values(o.static_json);
     SrmRequest sr;
-    sr.chain_base = arm.base;
-    sr.chain_tip = arm.tip;
-    sr.static_values = static_values(o.static_json);
-    sr.samples = o.srm_samples;
-    sr.seed = o.srm_seed;
     try {
-      const auto chain = make_chain(model, arm.base, arm.tip);
-      for (int jn : chain.joints) sr.active_joints.push_back(model.joints[static_cast<std::size_t>(jn)].name);
+      sr = robot.context.map_request(arm, o.srm_samples, o.srm_seed);
     } catch (const InputError& e) {
       throw InputError(o.chain_base.empty() ? "--chain-tip" : "--chain-base/--chain-tip", e.rule());
     }
+    sr.static_values = statics;
     SrmBuildOptions bo;
     bo.threads = global.threads;
     try {

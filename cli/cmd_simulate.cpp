@@ -10,6 +10,7 @@
 #include "commands.hpp"
 #include "throwmap/actuator_limits.hpp"
 #include "throwmap/error.hpp"
+#include "throwmap/robot_context.hpp"
 #include "throwmap/throw_plan_json.hpp"
 #include "throwmap/throw_simulation.hpp"
 
@@ -17,24 +18,25 @@ namespace throwmap::cli {
 
 namespace {
 
+// Flag defaults are core's (SimulationOptions, MonteCarloOptions), as text to parse.
 struct SimulateArgs {
   std::string plan;
   bool ideal = false;
-  std::string dt = "0.001";
+  std::string dt = default_text(SimulationOptions{}.dt);
   std::string interpolation;  // default: SimulationOptions' (cubic)
-  std::string bandwidth = "40";
-  std::string damping = "1";
+  std::string bandwidth = default_text(SimulationOptions{}.bandwidth_hz);
+  std::string damping = default_text(SimulationOptions{}.damping_ratio);
   std::vector<std::string> kp, kd;
-  std::string feedforward;
-  std::string drag = "0";
-  std::string time_cap = "0";
-  std::string record_every = "1";
-  std::string monte_carlo = "0";
-  std::string seed = "1";
-  std::string jitter_ms = "2";
-  std::string noise_rad = "0.002";
-  std::string gain_jitter = "0.1";
-  std::string mass_jitter = "0.05";
+  std::string feedforward;  // default: default_feedforward(ideal)
+  std::string drag = default_text(SimulationOptions{}.drag_coefficient);
+  std::string time_cap = default_text(SimulationOptions{}.time_cap);
+  std::string record_every = std::to_string(SimulationOptions{}.record_every);
+  std::string monte_carlo = "0";  // no Monte Carlo unless asked
+  std::string seed = std::to_string(MonteCarloOptions{}.seed);
+  std::string jitter_ms = default_text(MonteCarloOptions{}.release_jitter_s * 1e3);
+  std::string noise_rad = default_text(MonteCarloOptions{}.tracking_noise_rad);
+  std::string gain_jitter = default_text(MonteCarloOptions{}.gain_jitter);
+  std::string mass_jitter = default_text(MonteCarloOptions{}.mass_jitter);
   bool explicit_loop = false;
   bool no_armature = false;
   bool no_shutdown = false;
@@ -102,9 +104,8 @@ void run(const SimulateArgs& a, const GlobalOptions& global) {
   const SelectedRobot& robot = load_selected_robot(global);
   const Model& model = robot.model;
   const CommandTrajectory tr = read_commands(model, read_file(a.plan));
-  SimulationOptions o;
   // The robot stands on its own floor (the profile's), where the landing is measured.
-  o.floor_z = robot.profile.floor_z;
+  SimulationOptions o = robot.context.simulation_options();
   o.dt = number("--dt", a.dt);
   if (!a.interpolation.empty()) o.interpolation = interpolation_from_string(a.interpolation);
   o.implicit_velocity_loop = !a.explicit_loop;
@@ -113,9 +114,7 @@ void run(const SimulateArgs& a, const GlobalOptions& global) {
   o.bandwidth_hz = number("--bandwidth", a.bandwidth);
   o.damping_ratio = number("--damping", a.damping);
   o.ideal = a.ideal;
-  // Ideal actuators track with computed torque unless told otherwise.
-  o.feedforward = a.feedforward.empty() ? (a.ideal ? Feedforward::kInverseDynamics : Feedforward::kNone)
-                                        : feedforward_from_string(a.feedforward);
+  o.feedforward = a.feedforward.empty() ? default_feedforward(a.ideal) : feedforward_from_string(a.feedforward);
   o.drag_coefficient = number("--drag", a.drag);
   o.time_cap = number("--time-cap", a.time_cap);
   o.record_every = static_cast<int>(integer("--record-every", a.record_every));
@@ -132,19 +131,7 @@ void run(const SimulateArgs& a, const GlobalOptions& global) {
   }
   const SimulationResult r = simulate_throw(model, limits, tr, o);
   nlohmann::ordered_json j = nlohmann::ordered_json::parse(to_json(r, a.series));
-  j["options"] = {{"dt", o.dt},
-                  {"interpolation", to_string(o.interpolation)},
-                  {"bandwidth_hz", o.bandwidth_hz},
-                  {"damping_ratio", o.damping_ratio},
-                  {"feedforward", to_string(o.feedforward)},
-                  {"ideal", o.ideal},
-                  {"armature", o.armature},
-                  {"shutdown", o.shutdown},
-                  {"implicit_velocity_loop", o.implicit_velocity_loop},
-                  {"drag_coefficient", o.drag_coefficient},
-                  {"ball_radius", o.ball_radius},
-                  {"ball_mass", o.ball_mass},
-                  {"floor_z", o.floor_z}};
+  j["options"] = simulation_options_json(o);
   const long runs = integer("--monte-carlo", a.monte_carlo);
   if (runs > 0) {
     MonteCarloOptions mc;
@@ -155,12 +142,7 @@ void run(const SimulateArgs& a, const GlobalOptions& global) {
     mc.gain_jitter = number("--gain-jitter", a.gain_jitter);
     mc.mass_jitter = number("--mass-jitter", a.mass_jitter);
     mc.threads = global.threads;
-    j["monte_carlo"] = nlohmann::ordered_json::parse(to_json(simulate_monte_carlo(model, limits, tr, o, mc)));
-    j["monte_carlo"]["seed"] = mc.seed;
-    j["monte_carlo"]["release_jitter_s"] = mc.release_jitter_s;
-    j["monte_carlo"]["tracking_noise_rad"] = mc.tracking_noise_rad;
-    j["monte_carlo"]["gain_jitter"] = mc.gain_jitter;
-    j["monte_carlo"]["mass_jitter"] = mc.mass_jitter;
+    j["monte_carlo"] = monte_carlo_json(simulate_monte_carlo(model, limits, tr, o, mc), mc);
   }
   write_output(a.out, j.dump(2));
   if (!a.csv.empty()) write_output(a.csv, time_series_csv(r), "--csv");

@@ -32,7 +32,7 @@ struct BuildArgs {
   std::vector<std::string> active;
   std::string static_json;
   std::string samples = "1000000";
-  std::string seed = "1";
+  std::string seed = std::to_string(kDefaultMapSeed);
   std::string mode = "proxy";
   std::string inflation = "0.05";
   std::string acm;

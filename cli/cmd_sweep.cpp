@@ -38,17 +38,21 @@ using ojson = nlohmann::ordered_json;
 
 struct SweepArgs {
   std::string x, y, targets, request;
-  std::string seed = "1";
-  std::string monte_carlo = "0";
-  std::string radius = "0.1";
-  std::string jitter_ms = "2", noise_rad = "0.002", gain_jitter = "0.1", mass_jitter = "0.05";
+  // Defaults are core's (SweepDefinition, MonteCarloOptions, the default map), as text to parse.
+  std::string seed = std::to_string(SweepDefinition{}.seed);
+  std::string monte_carlo = std::to_string(SweepDefinition{}.monte_carlo);
+  std::string radius = default_text(SweepDefinition{}.within_radius);
+  std::string jitter_ms = default_text(MonteCarloOptions{}.release_jitter_s * 1e3);
+  std::string noise_rad = default_text(MonteCarloOptions{}.tracking_noise_rad);
+  std::string gain_jitter = default_text(MonteCarloOptions{}.gain_jitter);
+  std::string mass_jitter = default_text(MonteCarloOptions{}.mass_jitter);
   std::string shard;
   std::string srm_cache;
   std::string out;
   std::string acm;
-  std::string chain_tip = "rightHandGrasp";
-  std::uint64_t srm_samples = 100000;
-  std::uint64_t srm_seed = 1;
+  std::string chain_tip;  // empty: the profile's first arm (the Hubo: rightHandGrasp)
+  std::uint64_t srm_samples = kDefaultMapSamples;
+  std::uint64_t srm_seed = kDefaultMapSeed;
   std::string map_column = "limit_ratio";
   bool no_simulate = false;
   bool no_heatmap = false;
@@ -101,12 +105,10 @@ SweepDefinition definition_of(const SweepArgs& a, const SelectedRobot& robot) {
     d.grid = make_sweep_grid(parse_sweep_axis(a.x, "--x"), parse_sweep_axis(a.y, "--y"));
   }
   // Targets on the robot's own floor (the ball's centre one radius up), as plan's [x, y].
-  d.request = sweep_base_request(robot.profile.floor_z + SimulationOptions{}.ball_radius);
-  ThrowRequestLimits limits;
-  limits.floor_z = robot.profile.floor_z;
-  if (!a.request.empty()) d.request = read_throw_request(model, a.request, d.request, limits);
+  d.request = robot.context.sweep_request();
+  if (!a.request.empty()) d.request = read_throw_request(model, a.request, d.request, robot.context.request_limits());
   const ArmChain arm = select_chain(robot, "", a.chain_tip);
-  d.srm = chain_srm_request(model, arm.base, arm.tip, a.srm_samples, a.srm_seed);
+  d.srm = robot.context.map_request(arm, a.srm_samples, a.srm_seed);
   d.seed = unsigned_integer("--seed", a.seed, std::numeric_limits<std::uint64_t>::max());
   d.simulate = !a.no_simulate;
   d.monte_carlo = static_cast<int>(unsigned_integer("--monte-carlo", a.monte_carlo, 100000));
@@ -248,13 +250,7 @@ void run_sweep_command(const SweepArgs& a, const GlobalOptions& global) {
   const SparseReachableMap map =
       a.srm_cache.empty() ? build_srm(world, d.srm, bo) : build_srm_cached(world, d.srm, SrmCache(a.srm_cache), bo);
   const SrmIndex index(map, SrmIndexKind::kVoxelHash);
-  SweepContext c;
-  c.model = &model;
-  c.world = &world;
-  c.map = &map;
-  c.index = &index;
-  c.limits = robot.profile.actuators;
-  c.floor_z = robot.profile.floor_z;
+  const SweepContext c = robot.context.sweep_context(world, map, index);
   SweepRunOptions ro;
   ro.threads = global.threads;
   ro.progress = [&progress](std::size_t done, std::size_t total) { progress.update(done, total); };
@@ -316,7 +312,9 @@ struct SlurmScripts {
   std::vector<std::pair<fs::path, std::string>> copies;  // inputs copied next to the scripts
 };
 
-SlurmScripts slurm_scripts(const SweepArgs& a, const SubmitArgs& s, const GlobalOptions& global, const std::string& key) {
+// `tip`: the chain tip the definition resolved (the shards plan on the same arm).
+SlurmScripts slurm_scripts(const SweepArgs& a, const SubmitArgs& s, const GlobalOptions& global, const std::string& key,
+                           const std::string& tip) {
   const fs::path out = fs::absolute(a.out).lexically_normal();
   const fs::path slurm = out / "slurm";
   check_slurm_path("--out", out);
@@ -354,7 +352,7 @@ SlurmScripts slurm_scripts(const SweepArgs& a, const SubmitArgs& s, const Global
   opt("--srm-cache", cache.string());
   opt("--srm-samples", std::to_string(a.srm_samples));
   opt("--srm-seed", std::to_string(a.srm_seed));
-  opt("--tip", a.chain_tip);
+  opt("--tip", tip);
   if (!a.acm.empty()) opt("--acm", fs::absolute(a.acm).string());
   if (a.no_simulate) args += " --no-simulate";
   const std::string n = std::to_string(s.shards);
@@ -423,7 +421,7 @@ void run_submit_command(const SweepArgs& a, const SubmitArgs& s, const GlobalOpt
     throw InputError("--shards", "more shards (" + std::to_string(s.shards) + ") than targets (" +
                                      std::to_string(d.grid.targets.size()) + ")");
   const std::string key = sweep_definition_key(to_json(d, model));
-  const SlurmScripts scripts = slurm_scripts(a, s, global, key);
+  const SlurmScripts scripts = slurm_scripts(a, s, global, key, d.srm.chain_tip);
   const fs::path out = fs::absolute(a.out).lexically_normal(), slurm = out / "slurm";
   if (s.dry_run) {
     std::cout << "# " << (slurm / "shard.sbatch").string() << "\n" << scripts.shard << "\n# "
@@ -481,7 +479,7 @@ void register_sweep_command(CLI::App& app, GlobalOptions& global) {
   cmd->add_option("--srm-cache", a->srm_cache, "SRM cache directory: the map is built once and shared (shards, reruns)");
   cmd->add_option("--srm-samples", a->srm_samples, "SRM samples")->check(CLI::Range(std::uint64_t{1}, kMaxSrmSamples));
   cmd->add_option("--srm-seed", a->srm_seed, "SRM seed");
-  cmd->add_option("--tip", a->chain_tip, "Chain tip link (the ball's centre)");
+  cmd->add_option("--tip", a->chain_tip, "Chain tip link (the ball's centre; default: the profile's first arm)");
   cmd->add_option("--acm", a->acm, "Allowed-collision matrix JSON (default: the shipped acm.json)");
   cmd->add_option("--out", a->out, "Output directory: results.csv, results.jsonl, summary.json, heatmap.png");
   cmd->add_option("--map-column", a->map_column, "Column the heat map colours by (default limit_ratio)");

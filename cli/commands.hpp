@@ -10,6 +10,7 @@
 #include <string>
 
 #include "throwmap/model.hpp"
+#include "throwmap/robot_context.hpp"
 #include "throwmap/robot_profile.hpp"
 #include "throwmap/throw_plan_json.hpp"
 #include "throwmap/throw_planner.hpp"
@@ -31,10 +32,11 @@ const Model& load_selected_model(const GlobalOptions& global);
 
 // The model with its profile (once per process): the profile file of --robot, or derived;
 // the model's home pose is the profile's rest pose. Profile warnings go to stderr once.
+// The robot-level defaults and policy are the context's (core, robot_context.hpp).
 struct SelectedRobot {
-  const Model& model;
-  const RobotProfile& profile;
-  ProfileOptions options;
+  const RobotContext& context;
+  const Model& model;           // context.model()
+  const RobotProfile& profile;  // context.profile()
 };
 const SelectedRobot& load_selected_robot(const GlobalOptions& global);
 // The ACM for a world in `mode`: `acm_path` when given, else the profile's (profile_acm:
@@ -51,6 +53,10 @@ void register_simulate_command(CLI::App& app, GlobalOptions& global);
 void register_plan_command(CLI::App& app, GlobalOptions& global);
 void register_render_command(CLI::App& app, GlobalOptions& global);
 void register_sweep_command(CLI::App& app, GlobalOptions& global);
+void register_serve_command(CLI::App& app, GlobalOptions& global);
+
+// A core default as its flag's default text: the shortest decimal that reads back as it.
+std::string default_text(double value);
 
 // The text of an input file, or of stdin for "-". InputError naming `field` when unreadable.
 std::string read_input(const std::string& path, const std::string& field);

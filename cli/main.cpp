@@ -1,5 +1,6 @@
 // throwmap: plan and simulate collision-free throws. See `throwmap --help`.
 #include <cerrno>
+#include <charconv>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -11,7 +12,7 @@
 #include "throwmap/atomic_file.hpp"
 #include "throwmap/error.hpp"
 #include "throwmap/model_loader.hpp"
-#include "throwmap/server/serve_command.hpp"
+#include "throwmap/robot_context.hpp"
 
 namespace throwmap::cli {
 
@@ -22,8 +23,7 @@ Model load_model_once(const GlobalOptions& global) {
     options.floating_base = FloatingBase::kRefuse;
   else if (global.floating_base != "fix")
     throw InputError("--floating-base", "must be fix or refuse, got '" + global.floating_base + "'");
-  Model model =
-      load_model(global.model_path.empty() ? hubo_urdf_path() : std::filesystem::path(global.model_path), options);
+  Model model = load_robot_model(global.model_path, options);
   for (const std::string& j : model.fixed_floating_joints)
     std::cerr << "throwmap: note: floating joint '" << j
               << "' is held fixed at its origin (the robot stands at its rest pose); --floating-base refuse refuses it\n";
@@ -37,21 +37,16 @@ const Model& load_selected_model(const GlobalOptions& global) {
 }
 
 const SelectedRobot& load_selected_robot(const GlobalOptions& global) {
-  static const ProfileOptions options = [&] {
+  static const RobotContext context = [&] {
     ProfileOptions o;
     o.cache_dir = global.cache_dir.empty() ? default_cache_dir() : std::filesystem::path(global.cache_dir);
     o.threads = global.threads;
-    return o;
+    RobotContext c(load_selected_model(global), global.robot_path, std::move(o));
+    for (const std::string& n : c.profile().notes) std::cerr << "throwmap: " << n << "\n";
+    for (const std::string& w : c.profile().warnings) std::cerr << "throwmap: warning: " << w << "\n";
+    return c;
   }();
-  static const RobotProfile profile = [&] {
-    const Model& raw = load_selected_model(global);
-    RobotProfile p = load_robot_profile(raw, global.robot_path, options);
-    for (const std::string& n : p.notes) std::cerr << "throwmap: " << n << "\n";
-    for (const std::string& w : p.warnings) std::cerr << "throwmap: warning: " << w << "\n";
-    return p;
-  }();
-  static const Model model = with_profile(load_selected_model(global), profile);
-  static const SelectedRobot robot{model, profile, options};
+  static const SelectedRobot robot{context, context.model(), context.profile()};
   return robot;
 }
 
@@ -63,25 +58,20 @@ AllowedCollisionMatrix robot_acm(const SelectedRobot& robot, const std::string& 
                 << to_string(mode) << " mode\n";
     return acm;
   }
-  std::string note;
-  AllowedCollisionMatrix acm = profile_acm(robot.model, robot.profile, mode, robot.options, &note);
-  if (!note.empty()) std::cerr << "throwmap: " << note << "\n";
-  return acm;
+  RobotAcm chosen = robot.context.acm(mode);
+  if (!chosen.note.empty()) std::cerr << "throwmap: " << chosen.note << "\n";
+  return std::move(chosen.acm);
 }
 
 ArmChain select_chain(const SelectedRobot& robot, const std::string& base, const std::string& tip) {
-  ArmChain c;
-  if (auto known = robot.profile.chain_for_tip(tip)) {
-    c = *known;
-  } else if (!tip.empty()) {
-    c.name = tip;
-    c.tip = tip;
-    c.base = derive_chain_base(robot.model, tip, "--chain-tip");
-  } else {
-    throw InputError("--chain-tip", "no arm was found in the model's tree: give --chain-tip (and --chain-base)");
-  }
-  if (!base.empty()) c.base = base;
-  return c;
+  if (auto c = robot.context.chain(base, tip, "--chain-tip")) return *c;
+  throw InputError("--chain-tip", "no arm was found in the model's tree: give --chain-tip (and --chain-base)");
+}
+
+std::string default_text(double value) {
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, value);
+  return std::string(buf, r.ptr);
 }
 
 void write_output(const std::string& path, const std::string& text, const std::string& field) {

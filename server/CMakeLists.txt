@@ -17,7 +17,7 @@ file(GLOB THROWMAP_SERVER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/
 add_library(throwmap_server STATIC ${THROWMAP_SERVER_SOURCES} ${CMAKE_CURRENT_BINARY_DIR}/openapi_embed.cpp)
 add_library(throwmap::server ALIAS throwmap_server)
 target_include_directories(throwmap_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
-                                           PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_SOURCE_DIR}/cli)
+                                           PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(throwmap_server PUBLIC throwmap::core nlohmann_json::nlohmann_json CLI11::CLI11 Threads::Threads
                                       Boost::headers ZLIB::ZLIB)
 target_compile_definitions(throwmap_server PRIVATE

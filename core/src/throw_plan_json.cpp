@@ -456,4 +456,30 @@ CommandTrajectory command_trajectory(const ThrowPlan& p) {
   return tr;
 }
 
+nlohmann::ordered_json simulation_options_json(const SimulationOptions& o) {
+  return {{"dt", o.dt},
+          {"interpolation", to_string(o.interpolation)},
+          {"bandwidth_hz", o.bandwidth_hz},
+          {"damping_ratio", o.damping_ratio},
+          {"feedforward", to_string(o.feedforward)},
+          {"ideal", o.ideal},
+          {"armature", o.armature},
+          {"shutdown", o.shutdown},
+          {"implicit_velocity_loop", o.implicit_velocity_loop},
+          {"drag_coefficient", o.drag_coefficient},
+          {"ball_radius", o.ball_radius},
+          {"ball_mass", o.ball_mass},
+          {"floor_z", o.floor_z}};
+}
+
+nlohmann::ordered_json monte_carlo_json(const MonteCarloResult& result, const MonteCarloOptions& options) {
+  nlohmann::ordered_json j = nlohmann::ordered_json::parse(to_json(result, -1));
+  j["seed"] = options.seed;
+  j["release_jitter_s"] = options.release_jitter_s;
+  j["tracking_noise_rad"] = options.tracking_noise_rad;
+  j["gain_jitter"] = options.gain_jitter;
+  j["mass_jitter"] = options.mass_jitter;
+  return j;
+}
+
 }  // namespace throwmap

@@ -91,17 +91,17 @@ App::MeshSet build_mesh_set(const Model& model, bool collision) {
 App::App(AppConfig config)
     : config_(std::move(config)), compute_(config_.compute_threads), started_(std::chrono::steady_clock::now()) {
   {
-    const Model raw = load_model(config_.model_path.empty() ? hubo_urdf_path() : config_.model_path);
+    const Model raw = load_robot_model(config_.model_path);
     for (const std::string& j : raw.fixed_floating_joints)
       std::fprintf(stderr, "throwmap-server: floating joint '%s' is held fixed at its origin\n", j.c_str());
     // Sampled ACMs are cached in the data directory unless told otherwise (DIR/acm/).
-    profile_options_.cache_dir = config_.acm_cache.empty() ? config_.data_dir : config_.acm_cache;
-    profile_options_.threads = config_.compute_threads;
-    profile_ = load_robot_profile(raw, config_.robot_path, profile_options_);
-    for (const std::string& n : profile_.notes) std::fprintf(stderr, "throwmap-server: %s\n", n.c_str());
-    for (const std::string& w : profile_.warnings) std::fprintf(stderr, "throwmap-server: warning: %s\n", w.c_str());
+    ProfileOptions po;
+    po.cache_dir = config_.acm_cache.empty() ? config_.data_dir : config_.acm_cache;
+    po.threads = config_.compute_threads;
     // The profile's rest pose is the model's home pose (map static joints, plans' initial pose).
-    model_ = std::make_unique<const Model>(with_profile(raw, profile_));
+    robot_ = std::make_unique<const RobotContext>(raw, config_.robot_path, std::move(po));
+    for (const std::string& n : profile().notes) std::fprintf(stderr, "throwmap-server: %s\n", n.c_str());
+    for (const std::string& w : profile().warnings) std::fprintf(stderr, "throwmap-server: warning: %s\n", w.c_str());
   }
   jobs_ = std::make_unique<JobManager>(config_.data_dir, config_.jobs);
   jobs_->set_storage_observer([this](const std::exception& e) { report_storage_failure(e); });
@@ -110,9 +110,9 @@ App::App(AppConfig config)
     return j.kind == "srm" && j.state == JobState::kDone && j.params.is_object() && j.params.value("default", false);
   });
   router_.set_storage_observer([this](const std::exception& e) { report_storage_failure(e); });
-  plans_ = std::make_unique<PlanStore>(config_.data_dir, *model_, config_.max_plans);
-  visual_meshes_ = build_mesh_set(*model_, false);
-  collision_meshes_ = build_mesh_set(*model_, true);
+  plans_ = std::make_unique<PlanStore>(config_.data_dir, model(), config_.max_plans);
+  visual_meshes_ = build_mesh_set(model(), false);
+  collision_meshes_ = build_mesh_set(model(), true);
   add_meta_routes(*this, router_);
   add_robot_routes(*this, router_);
   add_collision_routes(*this, router_);

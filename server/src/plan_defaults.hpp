@@ -12,12 +12,11 @@ namespace throwmap::server {
 // A request holds a planner (and a thread) for at most max_budget_ms; a target [x, y] is
 // on the robot's floor.
 inline ThrowRequestLimits request_limits(const App& app) {
-  ThrowRequestLimits limits;
-  limits.max_candidates = 5000;
-  limits.max_solutions = 32;
-  limits.max_budget_ms = 5000;
-  limits.floor_z = app.profile().floor_z;
-  return limits;
+  ThrowRequestLimits caps;
+  caps.max_candidates = 5000;
+  caps.max_solutions = 32;
+  caps.max_budget_ms = 5000;
+  return app.robot().request_limits(caps);
 }
 
 // A job of the default map at today's sample count (in any state).

@@ -18,19 +18,13 @@ App::CollisionEntry& App::collision(const std::string& mode_name) {
     if (e->mode == to_string(mode)) return *e;
   auto e = std::make_shared<CollisionEntry>();
   e->mode = to_string(mode);
-  std::string why;
-  auto acm = try_load_default_acm(*model_, why, mode);  // the ACM sampled for this mode
-  std::string note;
-  if (acm) {
-    e->acm_source = default_acm_path(*model_, mode).filename().string();
-  } else {
-    // None shipped: the robot profile's (its file, else sampled once and cached by model hash).
-    acm = profile_acm(*model_, profile_, mode, profile_options_, &note);
-    e->acm_source = note.empty() ? "the robot profile's" : note;
-  }
+  // The robot's ACM for the mode (core's policy: the profile's file, the shipped one, or
+  // sampled once and cached by model hash), and where it came from for the answer.
+  RobotAcm acm = robot_->acm(mode);
+  e->acm_source = std::move(acm.source);
   CollisionOptions options;
   options.mode = mode;
-  e->world = std::make_unique<CollisionWorld>(*model_, options, std::move(*acm));
+  e->world = std::make_unique<CollisionWorld>(model(), options, std::move(acm.acm));
   collision_worlds_.push_back(e);
   return *e;
 }

@@ -112,7 +112,6 @@ class Planning {
   // (second: true), else the one building, else a new build (concurrent first plans share it).
   std::pair<std::string, bool> default_map() {
     std::lock_guard lock(default_mutex_);
-    const Model& m = app_.model();
     const auto samples = static_cast<long long>(app_.config().default_srm_samples);
     std::optional<std::string> pending;
     for (const JobInfo& j : app_.jobs().list("srm")) {
@@ -121,21 +120,15 @@ class Planning {
       if (!is_terminal(j.state) && !pending) pending = j.id;
     }
     if (!pending) {
-      // The profile's first arm (the Hubo: Torso -> rightHandGrasp).
-      const auto arm = app_.profile().chain_for_tip("");
-      if (!arm)
+      // Core's default map: the profile's first arm (the Hubo: Torso -> rightHandGrasp).
+      const auto r = app_.robot().default_map_request(static_cast<std::uint64_t>(samples));
+      if (!r)
         throw ApiError(422, "invalid_value",
                        "the robot profile has no arm chain for the default map; build an SRM and pass its id", "srm");
-      const Chain chain = make_chain(m, arm->base, arm->tip);
-      SrmRequest r;
-      r.chain_base = arm->base;
-      r.chain_tip = arm->tip;
-      for (int j : chain.joints) r.active_joints.push_back(m.joints[static_cast<std::size_t>(j)].name);
-      r.samples = static_cast<std::uint64_t>(samples);
-      r.seed = 1;
-      pending = submit_srm_job(app_, r, "proxy",
-                               {{"chain_base", r.chain_base}, {"chain_tip", r.chain_tip}, {"active_joints", r.active_joints},
-                                {"samples", samples}, {"seed", 1}, {"default", true}});
+      pending = submit_srm_job(app_, *r, "proxy",
+                               {{"chain_base", r->chain_base}, {"chain_tip", r->chain_tip},
+                                {"active_joints", r->active_joints}, {"samples", samples}, {"seed", r->seed},
+                                {"default", true}});
     }
     return {*pending, false};
   }

@@ -12,6 +12,7 @@
 #include "throwmap/actuator_limits.hpp"
 #include "throwmap/error.hpp"
 #include "throwmap/kinematics.hpp"
+#include "throwmap/robot_context.hpp"
 #include "throwmap/server/app.hpp"
 #include "throwmap/throw_plan_json.hpp"
 #include "throwmap/throw_simulation.hpp"
@@ -31,8 +32,8 @@ nlohmann::json dotted(const nlohmann::json& obj, const std::string& prefix) {
   return out;
 }
 
-SimulationOptions decode_options(const nlohmann::json& raw) {
-  SimulationOptions o;
+// Fields absent keep `o`'s values (the robot's defaults: RobotContext::simulation_options).
+SimulationOptions decode_options(const nlohmann::json& raw, SimulationOptions o) {
   if (raw.is_null()) return o;
   if (!raw.is_object()) throw ApiError(400, "bad_request", "must be an object", "options");
   reject_unknown_fields(raw, {"dt", "interpolation", "bandwidth_hz", "damping_ratio", "feedforward", "ideal",
@@ -40,26 +41,27 @@ SimulationOptions decode_options(const nlohmann::json& raw) {
                               "explicit_velocity_loop", "armature", "shutdown"});
   const nlohmann::json j = dotted(raw, "options.");
   o.dt = require_range(get_number(j, "options.dt", o.dt), 1e-4, 0.01, "options.dt");
-  o.ideal = get_bool(j, "options.ideal", false);
+  o.ideal = get_bool(j, "options.ideal", o.ideal);
   // Ablation switches of the actuator model (docs/simulation.md).
   o.implicit_velocity_loop = !get_bool(j, "options.explicit_velocity_loop", false);
-  o.armature = get_bool(j, "options.armature", true);
-  o.shutdown = get_bool(j, "options.shutdown", true);
+  o.armature = get_bool(j, "options.armature", o.armature);
+  o.shutdown = get_bool(j, "options.shutdown", o.shutdown);
   try {
     // The core default (cubic) unless the request names one.
     o.interpolation =
         interpolation_from_string(get_string(j, "options.interpolation", std::string(to_string(o.interpolation))));
-    // Ideal actuators track with computed torque unless told otherwise (as the CLI).
+    // Core's rule: ideal actuators track with computed torque unless told otherwise.
     o.feedforward = feedforward_from_string(
-        get_string(j, "options.feedforward", std::string(o.ideal ? "inverse_dynamics" : "none")));
+        get_string(j, "options.feedforward", std::string(to_string(default_feedforward(o.ideal)))));
   } catch (const InputError& e) {
     throw ApiError(422, "invalid_value", e.rule(), "options." + e.field());
   }
   o.bandwidth_hz = require_range(get_number(j, "options.bandwidth_hz", o.bandwidth_hz), 0.1, 200, "options.bandwidth_hz");
   o.damping_ratio = require_range(get_number(j, "options.damping_ratio", o.damping_ratio), 0.05, 10, "options.damping_ratio");
-  o.drag_coefficient = require_range(get_number(j, "options.drag_coefficient", 0.0), 0, 5, "options.drag_coefficient");
-  o.time_cap = require_range(get_number(j, "options.time_cap", 0.0), 0, 30, "options.time_cap");
-  o.record_every = static_cast<int>(get_integer(j, "options.record_every", 1, 1000, 1));
+  o.drag_coefficient =
+      require_range(get_number(j, "options.drag_coefficient", o.drag_coefficient), 0, 5, "options.drag_coefficient");
+  o.time_cap = require_range(get_number(j, "options.time_cap", o.time_cap), 0, 30, "options.time_cap");
+  o.record_every = static_cast<int>(get_integer(j, "options.record_every", 1, 1000, o.record_every));
   o.ball_radius = require_range(get_number(j, "options.ball_radius", o.ball_radius), 0.005, 0.2, "options.ball_radius");
   o.ball_mass = require_range(get_number(j, "options.ball_mass", o.ball_mass), 0.001, 5, "options.ball_mass");
   return o;
@@ -78,13 +80,15 @@ MonteCarloRequest decode_monte_carlo(const nlohmann::json& body, int max_runs) {
   reject_unknown_fields(*it, {"runs", "seed", "release_jitter_ms", "tracking_noise_rad", "gain_jitter", "mass_jitter"});
   const nlohmann::json j = dotted(*it, "monte_carlo.");
   m.enabled = true;
-  m.options.runs = static_cast<int>(get_integer(j, "monte_carlo.runs", 1, max_runs, 100));
-  m.options.seed = static_cast<std::uint64_t>(
-      get_integer(j, "monte_carlo.seed", 0, std::numeric_limits<long long>::max(), 1));
-  m.options.release_jitter_s =
-      require_range(get_number(j, "monte_carlo.release_jitter_ms", 2.0), 0, 100, "monte_carlo.release_jitter_ms") * 1e-3;
-  m.options.tracking_noise_rad =
-      require_range(get_number(j, "monte_carlo.tracking_noise_rad", 0.002), 0, 0.5, "monte_carlo.tracking_noise_rad");
+  // Absent fields keep core's defaults (MonteCarloOptions).
+  m.options.runs = static_cast<int>(get_integer(j, "monte_carlo.runs", 1, max_runs, m.options.runs));
+  m.options.seed = static_cast<std::uint64_t>(get_integer(j, "monte_carlo.seed", 0, std::numeric_limits<long long>::max(),
+                                                          static_cast<long long>(m.options.seed)));
+  m.options.release_jitter_s = require_range(get_number(j, "monte_carlo.release_jitter_ms", m.options.release_jitter_s * 1e3),
+                                             0, 100, "monte_carlo.release_jitter_ms") *
+                               1e-3;
+  m.options.tracking_noise_rad = require_range(get_number(j, "monte_carlo.tracking_noise_rad", m.options.tracking_noise_rad),
+                                               0, 0.5, "monte_carlo.tracking_noise_rad");
   m.options.gain_jitter = require_range(get_number(j, "monte_carlo.gain_jitter", m.options.gain_jitter), 0, 1, "monte_carlo.gain_jitter");
   m.options.mass_jitter = require_range(get_number(j, "monte_carlo.mass_jitter", m.options.mass_jitter), 0, 1, "monte_carlo.mass_jitter");
   return m;
@@ -176,8 +180,9 @@ void add_simulation_routes(App& app, Router& r) {
             throw ApiError(409, "conflict",
                            std::string("the plan has no trajectory (status ") + to_string(stored->plan.status) + ")",
                            "plan");
-          SimulationOptions options = decode_options(body.value("options", nlohmann::json()));
-          options.floor_z = app.profile().floor_z;  // the robot stands (and the ball lands) on its own floor
+          // The robot stands (and the ball lands) on its own floor.
+          const SimulationOptions options =
+              decode_options(body.value("options", nlohmann::json()), app.robot().simulation_options());
           const MonteCarloRequest mc = decode_monte_carlo(body, app.config().max_monte_carlo_runs);
           const int wait_ms = static_cast<int>(get_integer(body, "wait_ms", 0, app.config().max_wait_ms, 0));
           const CommandTrajectory commands = command_trajectory(stored->plan);
@@ -212,15 +217,7 @@ void add_simulation_routes(App& app, Router& r) {
             nlohmann::json q_rest = nlohmann::json::object();
             for (int i = 0; i < model->nq(); ++i) q_rest[model->q_joint(i).name] = commands.q_rest[i];
             full["q_rest"] = q_rest;
-            full["options"] = {{"dt", run_options.dt},
-                               {"interpolation", to_string(run_options.interpolation)},
-                               {"bandwidth_hz", run_options.bandwidth_hz},
-                               {"damping_ratio", run_options.damping_ratio},
-                               {"feedforward", to_string(run_options.feedforward)},
-                               {"ideal", run_options.ideal},
-                               {"drag_coefficient", run_options.drag_coefficient},
-                               {"ball_radius", run_options.ball_radius},
-                               {"ball_mass", run_options.ball_mass}};
+            full["options"] = simulation_options_json(run_options);
             nlohmann::json summary = full;
             summary.erase("series");
             if (mc.enabled) {
@@ -236,10 +233,7 @@ void add_simulation_routes(App& app, Router& r) {
               } catch (const SimulationCancelled&) {
                 throw JobCancelled{};
               }
-              nlohmann::json mcj = nlohmann::json::parse(to_json(mcr, -1));
-              mcj["seed"] = m.seed;
-              mcj["release_jitter_s"] = m.release_jitter_s;
-              mcj["tracking_noise_rad"] = m.tracking_noise_rad;
+              nlohmann::json mcj = monte_carlo_json(mcr, m);
               full["monte_carlo"] = mcj;
               summary["monte_carlo"] = std::move(mcj);
             }

@@ -112,7 +112,7 @@ std::string map_of(App& app, const nlohmann::json& body) {
 SweepDefinition definition_of(const App& app, const nlohmann::json& params) {
   SweepDefinition d;
   d.grid = grid_of(params);
-  d.request = sweep_base_request(app.profile().floor_z + SimulationOptions{}.ball_radius);
+  d.request = app.robot().sweep_request();
   if (const auto it = params.find("request"); it != params.end() && !it->is_null()) {
     if (!it->is_object()) throw ApiError(400, "bad_request", "must be an object", "request");
     try {
@@ -121,10 +121,12 @@ SweepDefinition definition_of(const App& app, const nlohmann::json& params) {
       throw ApiError(422, "invalid_value", e.rule(), "request." + e.field());
     }
   }
-  d.seed = static_cast<std::uint64_t>(get_integer(params, "seed", 0, std::numeric_limits<long long>::max(), 1));
-  d.simulate = get_bool(params, "simulate", true);
-  d.monte_carlo = static_cast<int>(get_integer(params, "monte_carlo", 0, kMaxMonteCarlo, 0));
-  d.within_radius = get_number(params, "radius", 0.1);
+  // Absent fields keep core's sweep defaults (SweepDefinition).
+  d.seed = static_cast<std::uint64_t>(get_integer(params, "seed", 0, std::numeric_limits<long long>::max(),
+                                                  static_cast<long long>(d.seed)));
+  d.simulate = get_bool(params, "simulate", d.simulate);
+  d.monte_carlo = static_cast<int>(get_integer(params, "monte_carlo", 0, kMaxMonteCarlo, d.monte_carlo));
+  d.within_radius = get_number(params, "radius", d.within_radius);
   if (!(d.within_radius > 0) || !std::isfinite(d.within_radius))
     throw ApiError(422, "invalid_value", "must be > 0 [m]", "radius");
   return d;
@@ -149,14 +151,7 @@ MapContext load_map(App& app, const std::string& srm) {
 }
 
 SweepContext sweep_context(App& app, const MapContext& m) {
-  SweepContext c;
-  c.model = &app.model();
-  c.world = m.world;
-  c.map = m.map.get();
-  c.index = m.index.get();
-  c.limits = app.profile().actuators;
-  c.floor_z = app.profile().floor_z;
-  return c;
+  return app.robot().sweep_context(*m.world, *m.map, *m.index);
 }
 
 JobInfo require_sweep(App& app, const Request& req) {

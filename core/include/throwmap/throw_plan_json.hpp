@@ -56,4 +56,13 @@ std::string trajectory_csv(const ThrowPlan& plan);
 // no trajectory or its ball point is not the grasp link's origin.
 CommandTrajectory command_trajectory(const ThrowPlan& plan);
 
+// The options a simulation ran with, as its result reports them ("options": the CLI's
+// `simulate` output, the server's result.json): dt, interpolation, bandwidth_hz,
+// damping_ratio, feedforward, ideal, armature, shutdown, implicit_velocity_loop,
+// drag_coefficient, ball_radius, ball_mass, floor_z (in this order; doubles exact).
+nlohmann::ordered_json simulation_options_json(const SimulationOptions& options);
+// A Monte Carlo result (to_json of MonteCarloResult) followed by the perturbations it drew
+// from: seed, release_jitter_s, tracking_noise_rad, gain_jitter, mass_jitter.
+nlohmann::ordered_json monte_carlo_json(const MonteCarloResult& result, const MonteCarloOptions& options);
+
 }  // namespace throwmap

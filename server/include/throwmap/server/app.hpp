@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "throwmap/model.hpp"
+#include "throwmap/robot_context.hpp"
 #include "throwmap/robot_profile.hpp"
 #include "throwmap/server/compute_budget.hpp"
 #include "throwmap/server/decode.hpp"
@@ -42,7 +43,7 @@ struct AppConfig {
   int srm_threads = 0;                        // most sampler threads per build (0: what the budget has free)
   std::size_t max_plans = 256;                // kept in memory and on disk; the oldest go first
   int max_concurrent_plans = 0;               // planner runs at once before 503 (0: 2 x cores)
-  std::uint64_t default_srm_samples = 100'000;  // the right-arm map plans use when they name none
+  std::uint64_t default_srm_samples = kDefaultMapSamples;  // the map plans use when they name none
   int max_monte_carlo_runs = 500;             // per simulation request
   int max_wait_ms = 10'000;                   // longest a POST may wait for its job to end
   std::chrono::milliseconds sse_poll_interval{100};
@@ -57,11 +58,12 @@ class App {
   App& operator=(const App&) = delete;
 
   const AppConfig& config() const { return config_; }
-  const Model& model() const { return *model_; }
-  // The robot profile (--robot, or derived): chains, rest pose (the model's home pose),
-  // floor, actuators, ACM.
-  const RobotProfile& profile() const { return profile_; }
-  const ProfileOptions& profile_options() const { return profile_options_; }
+  // The robot (core's RobotContext): the model, its profile (--robot, or derived: chains,
+  // rest pose (the model's home pose), floor, actuators, ACM) and the robot-level defaults.
+  const RobotContext& robot() const { return *robot_; }
+  const Model& model() const { return robot_->model(); }
+  const RobotProfile& profile() const { return robot_->profile(); }
+  const ProfileOptions& profile_options() const { return robot_->profile_options(); }
   JobManager& jobs() { return *jobs_; }
   ComputeBudget& compute() { return compute_; }
   PlanStore& plans() { return *plans_; }
@@ -95,9 +97,7 @@ class App {
  private:
   AppConfig config_;
   ComputeBudget compute_;  // before jobs_: outlives the jobs that hold leases
-  std::unique_ptr<const Model> model_;
-  ProfileOptions profile_options_;
-  RobotProfile profile_;
+  std::unique_ptr<const RobotContext> robot_;
   std::unique_ptr<JobManager> jobs_;
   std::unique_ptr<PlanStore> plans_;
   Router router_;

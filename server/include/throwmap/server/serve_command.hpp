@@ -1,4 +1,5 @@
-// `throwmap serve` and the `throwmap-server` binary share these flags and this entry point.
+// `throwmap serve` (cli/cmd_serve.cpp) and the `throwmap-server` binary share these flags and
+// this entry point.
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -6,10 +7,6 @@
 
 #include "throwmap/server/app.hpp"
 #include "throwmap/server/server.hpp"
-
-namespace throwmap::cli {
-struct GlobalOptions;
-}
 
 namespace throwmap::server {
 
@@ -30,8 +27,3 @@ void add_serve_flags(CLI::App& cmd, ServeOptions& options, bool with_model = tru
 int run_server(ServeOptions options);
 
 }  // namespace throwmap::server
-
-namespace throwmap::cli {
-// Registers `throwmap serve` (uses the global --model and --threads).
-void register_serve_command(CLI::App& app, GlobalOptions& global);
-}  // namespace throwmap::cli
