@@ -5,6 +5,7 @@
 
 #include "server_test_support.hpp"
 #include "throwmap/kinematics.hpp"
+#include "throwmap/throw_simulation.hpp"
 
 namespace throwmap::server {
 namespace {
@@ -104,6 +105,15 @@ TEST_F(SimulationRoutes, WithoutWaitingItIsAJobToFollow) {
   EXPECT_EQ(mc["runs"], 8);
   EXPECT_EQ(mc["seed"], 5);
   EXPECT_EQ(mc["samples"].size(), 8u);
+  // The perturbations drawn from and the options run with, as the CLI reports them
+  // (core's monte_carlo_json / simulation_options_json): the defaults where not given.
+  EXPECT_EQ(mc["gain_jitter"].get<double>(), MonteCarloOptions{}.gain_jitter);
+  EXPECT_EQ(mc["mass_jitter"].get<double>(), MonteCarloOptions{}.mass_jitter);
+  const auto& options = sim["result"]["options"];
+  EXPECT_EQ(options["floor_z"].get<double>(), app_.profile().floor_z);
+  EXPECT_EQ(options["feedforward"], "none");
+  EXPECT_TRUE(options["armature"].get<bool>());
+  EXPECT_TRUE(options["implicit_velocity_loop"].get<bool>());
 }
 
 TEST_F(SimulationRoutes, ErrorsNameTheField) {
