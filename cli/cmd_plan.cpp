@@ -131,12 +131,7 @@ void run_plan(const PlanCliOptions& o, const GlobalOptions& global) {
   }
   // The initial pose: the rest pose, with the map's static joints (--static, a map file's)
   // unless the request gives one.
-  if (request.q_initial.size() == 0) {
-    const SrmBinding b = bind_srm(model, map.header);
-    request.q_initial = model.home_configuration();
-    for (int i = 0; i < model.nq(); ++i)
-      if (std::find(b.active_q.begin(), b.active_q.end(), i) == b.active_q.end()) request.q_initial[i] = b.q_template[i];
-  }
+  if (request.q_initial.size() == 0) request.q_initial = robot.context.initial_pose(map.header);
   const SrmIndex index(map, SrmIndexKind::kVoxelHash);
   ThrowPlanner planner(world, map, index, robot.profile.actuators);
   ThrowPlan plan = planner.plan(request);

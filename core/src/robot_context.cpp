@@ -1,5 +1,6 @@
 #include "throwmap/robot_context.hpp"
 
+#include <algorithm>
 #include <utility>
 
 namespace throwmap {
@@ -56,6 +57,14 @@ std::optional<SrmRequest> RobotContext::default_map_request(std::uint64_t sample
   const auto arm = profile_.chain_for_tip("");
   if (!arm) return std::nullopt;
   return map_request(*arm, samples, kDefaultMapSeed);
+}
+
+VecX RobotContext::initial_pose(const SrmHeader& map) const {
+  const SrmBinding b = bind_srm(model_, map);
+  VecX q = model_.home_configuration();
+  for (int i = 0; i < model_.nq(); ++i)
+    if (std::find(b.active_q.begin(), b.active_q.end(), i) == b.active_q.end()) q[i] = b.q_template[i];
+  return q;
 }
 
 ThrowRequestLimits RobotContext::request_limits(ThrowRequestLimits caps) const {

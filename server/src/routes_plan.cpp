@@ -293,7 +293,10 @@ void add_plan_routes(App& app, Router& r) {
             auto planner = ctx->acquire();
             ThrowPlan plan;
             try {
-              plan = planner->plan(request);
+              // As the CLI: the rest pose with the map's static joints unless the request gives one.
+              ThrowRequest r = request;
+              if (r.q_initial.size() == 0) r.q_initial = app.robot().initial_pose(ctx->map->header);
+              plan = planner->plan(r);
             } catch (const InputError& e) {
               ctx->release(std::move(planner));
               throw ApiError(422, "invalid_value", e.rule(), "request." + e.field());

@@ -167,6 +167,26 @@ TEST(RobotContext, ASweepContextCarriesTheRobotsActuatorsAndFloor) {
   EXPECT_TRUE(s.limits.max_torque == c.profile().actuators.max_torque);
 }
 
+TEST(RobotContext, APlanStartsAtTheRestPoseWithItsMapsStaticJoints) {
+  const RobotContext& c = hubo();
+  const CollisionWorld world(c.model(), CollisionOptions{}, c.acm(CollisionMode::kProxy).acm);
+  SrmRequest r = *c.default_map_request(500);
+  r.static_values["LSP"] = 0.3;  // the left shoulder off its rest value
+  SrmBuildOptions o;
+  o.threads = 1;
+  const SparseReachableMap map = build_srm(world, r, o);
+  const VecX q = c.initial_pose(map.header);
+  const VecX rest = c.model().home_configuration();
+  ASSERT_EQ(q.size(), rest.size());
+  for (int i = 0; i < c.model().nq(); ++i) {
+    const std::string& name = c.model().q_joint(i).name;
+    if (name == "LSP")
+      EXPECT_DOUBLE_EQ(q[i], 0.3);
+    else
+      EXPECT_EQ(q[i], rest[i]) << name;  // the chain's joints too: the plan moves them from rest
+  }
+}
+
 TEST(SimulationOptionsJson, EveryFieldInOrderAndExact) {
   SimulationOptions o;
   o.dt = 0.002;

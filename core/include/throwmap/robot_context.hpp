@@ -9,6 +9,7 @@
 //  * the default map: the profile's first arm (the Hubo: Torso -> rightHandGrasp), every
 //    chain joint active, the others at the rest pose, kDefaultMapSamples samples, seed
 //    kDefaultMapSeed (`throwmap plan` / `sweep` without --srm, the server's "default" map);
+//  * a plan starts from the rest pose with its map's static joints (initial_pose);
 //  * a target [x, y] is on the robot's own floor (request_limits, sweep_request), and the
 //    simulated ball lands on it (simulation_options, sweep_context);
 //  * ideal actuators track with computed torque unless told otherwise (default_feedforward);
@@ -84,6 +85,10 @@ class RobotContext {
                          std::uint64_t seed = kDefaultMapSeed) const;
   // The default map (the profile's first arm); nullopt when the profile has no arm.
   std::optional<SrmRequest> default_map_request(std::uint64_t samples = kDefaultMapSamples) const;
+
+  // The pose a plan on a map starts from when its request gives none: the rest pose, with
+  // the map's static joints (bind_srm's InputError for a map of another model).
+  VecX initial_pose(const SrmHeader& map) const;
 
   // `caps` with the robot's floor, so a request's target [x, y] lies on it.
   ThrowRequestLimits request_limits(ThrowRequestLimits caps = {}) const;
