@@ -85,9 +85,10 @@ void run_render(RenderArgs& a, const GlobalOptions& global) {
     if (i < a.simulations.size()) {
       simulations.push_back(simulation_track_from_json(read_text(a.simulations[i], "--simulation")));
     } else if (needs_series) {
-      SimulationOptions options;
-      simulations.push_back(simulation_track_from_result(
-          simulate_throw(model, default_actuator_limits(model), command_trajectory(tracks[i], model), options)));
+      // The robot's defaults: its profile's actuators, its own floor.
+      const SelectedRobot& robot = load_selected_robot(global);
+      simulations.push_back(simulation_track_from_result(simulate_throw(
+          model, robot.profile.actuators, command_trajectory(tracks[i], model), robot.context.simulation_options())));
     }
   }
   if (needs_series && simulations.empty())

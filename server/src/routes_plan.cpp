@@ -1,7 +1,8 @@
 // Throw plans: create (synchronous: a plan takes milliseconds), list, fetch, delete, the
 // commanded trajectory, link poses per frame for playback, and the feasibility report.
-// A plan runs on an SRM: a built map job named by "srm", or the server's default
-// right-arm map (Torso -> rightHandGrasp, the CLI's map): an ordinary SRM job, marked
+// A plan runs on an SRM: a built map job named by "srm", or the robot's default map
+// (core's RobotContext::default_map_request, the CLI's map: the Hubo's Torso ->
+// rightHandGrasp): an ordinary SRM job, marked
 // "default" in its parameters, started by the first plan that needs it and reused (also
 // after a restart) while it exists. The plan records the map's id either way.
 #include <algorithm>
@@ -294,9 +295,9 @@ void add_plan_routes(App& app, Router& r) {
             ThrowPlan plan;
             try {
               // As the CLI: the rest pose with the map's static joints unless the request gives one.
-              ThrowRequest r = request;
-              if (r.q_initial.size() == 0) r.q_initial = app.robot().initial_pose(ctx->map->header);
-              plan = planner->plan(r);
+              ThrowRequest with_pose = request;
+              if (with_pose.q_initial.size() == 0) with_pose.q_initial = app.robot().initial_pose(ctx->map->header);
+              plan = planner->plan(with_pose);
             } catch (const InputError& e) {
               ctx->release(std::move(planner));
               throw ApiError(422, "invalid_value", e.rule(), "request." + e.field());
