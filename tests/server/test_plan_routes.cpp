@@ -143,6 +143,24 @@ TEST_F(PlanRoutes, PlansOnABuiltMap) {
   EXPECT_EQ(gone["field"], "srm");
 }
 
+TEST_F(PlanRoutes, APlanOnAMapWithStaticJointsStartsFromThem) {
+  // The left shoulder held off its rest value: a request without q_initial starts from the
+  // rest pose with the map's static joints (core's RobotContext::initial_pose, as the CLI).
+  const auto r = call(Method::kPost, "/api/srm",
+                      R"({"chain_base": "Torso", "chain_tip": "rightHandGrasp", "samples": 20000, "seed": 3,
+                          "static_values": {"LSP": 0.3}})");
+  ASSERT_EQ(r.status, 202) << r.body;
+  const std::string srm = body_json(r)["id"];
+  ASSERT_EQ(test::wait_job(app_->jobs(), srm, std::chrono::seconds(60)).state, JobState::kDone);
+  const auto p = call(Method::kPost, "/api/plans",
+                      R"({"preset": "paper", "srm": ")" + srm + R"(", "request": {"retarget": true}})");
+  ASSERT_EQ(p.status, 201) << p.body;
+  const auto q = body_json(p)["request"]["q_initial"];
+  EXPECT_DOUBLE_EQ(q["LSP"].get<double>(), 0.3);
+  const Model& m = app_->model();
+  EXPECT_DOUBLE_EQ(q["RSP"].get<double>(), m.home_configuration()[*m.find_q("RSP")]);
+}
+
 TEST_F(PlanRoutes, FailedSearchIsAPlanWithAStatus) {
   // d = 1 um: no line stays that close to the samples; an expected outcome, not an error.
   const auto plan = plan_preset(R"("d": 1e-6, "max_candidates": 20)");
