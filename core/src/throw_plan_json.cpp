@@ -319,7 +319,7 @@ ThrowPlan throw_plan_from_json(const json& j, const Model& model) {
   base.q_initial = VecX::Zero(model.nq());
   p.request = throw_request_from_json(at(j, "request"), model, base);
   if (text(at(j, "model_hash"), "plan.model_hash") != hash_to_hex(model.hash()))
-    throw InputError("plan.model_hash", "the plan was made for another model");
+    throw InputError("plan.model_hash", "the plan was made for another model (another URDF, or the same one held at another root link: --root)");
   p.model_hash = model.hash();
   p.srm_key = std::stoull(text(at(j, "srm_key"), "plan.srm_key"), nullptr, 16);
   p.srm_samples = static_cast<std::size_t>(integer(at(j, "srm_samples"), "plan.srm_samples", 0, 1LL << 40));

@@ -3,11 +3,13 @@
 // moving entry, determinism and input errors.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 
 #include "test_support.hpp"
 #include "throwmap/error.hpp"
 #include "throwmap/model_loader.hpp"
+#include "throwmap/model_reroot.hpp"
 #include "throwmap/sparse_reachable_map.hpp"
 #include "throwmap/inverse_dynamics.hpp"
 #include "throwmap/throw_plan_json.hpp"
@@ -254,6 +256,42 @@ TEST(ThrowPlanner, OptimisedThrowLandsWithoutTorqueEvents) {
   SimulationOptions o;
   o.record_every = 0;
   const SimulationResult s = simulate_throw(H->model, planner.limits(), command_trajectory(p), o);
+  ASSERT_EQ(s.status, SimulationStatus::kLanded);
+  EXPECT_TRUE(s.shutdowns.empty());
+  EXPECT_TRUE(s.torque_events.empty()) << s.torque_events.size() << " torque events";
+  EXPECT_LT(s.landing_error, 0.05);
+  EXPECT_NEAR(s.release_v_W.norm(), p.release.speed, 0.03 * p.release.speed);
+}
+
+// The torso yaw in the chain: the Hubo held at the hip (reroot), the map over TY and the
+// seven arm joints, the executable plan simulated on the same model. The throw must land
+// as the arm-only one does, and the planner must be free to turn the torso.
+TEST(ThrowPlanner, TorsoYawInTheChainLands) {
+  ASSERT_TRUE(std::filesystem::exists(test::hubo_urdf())) << "the committed Hubo URDF is missing";
+  const Model model = reroot(load_model(test::hubo_urdf()), "Hip");
+  const CollisionWorld world{model, CollisionOptions{}, load_default_acm(model)};  // the shipped ACM holds
+  SrmRequest sr;
+  sr.chain_base = "Hip";
+  sr.chain_tip = "rightHandGrasp";
+  sr.active_joints = {"TY", "RSP", "RSR", "RSY", "REP", "RWY", "RWR", "RWP"};
+  sr.samples = 60000;
+  sr.seed = 1;
+  SrmBuildOptions bo;
+  bo.threads = 2;
+  const SparseReachableMap map = build_srm(world, sr, bo);
+  const SrmIndex index(map, SrmIndexKind::kVoxelHash);
+  const ActuatorLimits limits = default_actuator_limits(model);
+  ThrowPlanner planner(world, map, index, limits);
+  ThrowRequest r = short_executable_request();
+  r.p_WT = Vec3(1.5, 0.0, -1.074453 + 0.0285);
+  const ThrowPlan p = planner.plan(r);
+  ASSERT_EQ(p.status, PlanStatus::kOk) << p.why;
+  EXPECT_TRUE(p.feasible);
+  const int ty = *model.find_q("TY");
+  EXPECT_NE(std::find(p.chain_q.begin(), p.chain_q.end(), ty), p.chain_q.end());
+  SimulationOptions o;
+  o.record_every = 0;
+  const SimulationResult s = simulate_throw(model, limits, command_trajectory(p), o);
   ASSERT_EQ(s.status, SimulationStatus::kLanded);
   EXPECT_TRUE(s.shutdowns.empty());
   EXPECT_TRUE(s.torque_events.empty()) << s.torque_events.size() << " torque events";
