@@ -2,6 +2,8 @@
 // table of the same definition, a cell re-planned to exactly its row, and the error classes.
 #include <gtest/gtest.h>
 
+#include <chrono>
+
 #include "server_test_support.hpp"
 #include "throwmap/collision_world.hpp"
 #include "throwmap/srm_file.hpp"
@@ -11,6 +13,10 @@
 
 namespace throwmap::server {
 namespace {
+
+// A sweep plans and simulates every target on the App's compute threads; on a loaded
+// 2-core machine that takes tens of seconds. The wait only guards against a hang.
+constexpr std::chrono::seconds kSweepWait{120};
 
 using test::body_json;
 using test::expect_error;
@@ -34,7 +40,7 @@ class SweepRoutes : public ::testing::Test {
                         R"({"chain_base": "Torso", "chain_tip": "rightHandGrasp", "samples": 30000, "seed": 1})");
     EXPECT_EQ(r.status, 202) << r.body;
     const std::string id = body_json(r)["id"];
-    EXPECT_EQ(test::wait_job(app_->jobs(), id).state, JobState::kDone);
+    EXPECT_EQ(test::wait_job(app_->jobs(), id, kSweepWait).state, JobState::kDone);
     return id;
   }
   test::TempDir dir_;
@@ -51,7 +57,7 @@ TEST_F(SweepRoutes, AGridIsAJobWhoseRowsAreCoresTableAndWhoseCellsReplanToTheirR
   const std::string id = job["id"];
   EXPECT_EQ(job["kind"], "sweep");
   EXPECT_EQ(job["links"]["results"], "/api/sweeps/" + id + "/results");
-  ASSERT_EQ(test::wait_job(app_->jobs(), id).state, JobState::kDone);
+  ASSERT_EQ(test::wait_job(app_->jobs(), id, kSweepWait).state, JobState::kDone);
 
   const auto done = body_json(call(Method::kGet, "/api/sweeps/" + id));
   EXPECT_EQ(done["state"], "done");
@@ -138,7 +144,7 @@ TEST_F(SweepRoutes, CellsMustExistAndOtherJobsAreNotSweeps) {
   const auto r = call(Method::kPost, "/api/sweeps", R"({"targets": [[1.5, 0.0]], "srm": ")" + srm + R"("})");
   ASSERT_EQ(r.status, 202) << r.body;
   const std::string id = body_json(r)["id"];
-  ASSERT_EQ(test::wait_job(app_->jobs(), id).state, JobState::kDone);
+  ASSERT_EQ(test::wait_job(app_->jobs(), id, kSweepWait).state, JobState::kDone);
   // The planner's own rules on the template come back before a job is queued.
   const auto bad = expect_error(
       call(Method::kPost, "/api/sweeps", R"({"targets": [[1.5, 0.0]], "request": {"t_e": -1}, "srm": ")" + srm + R"("})"),
