@@ -2,6 +2,7 @@
 """Random floor targets, planned and simulated by both methods (issue 12's table).
 
     scripts/throw-targets.py [--n 100] [--seed 1] [--samples 100000] [--budget-ms 100]
+                             [--root LINK --chain-base LINK]   # e.g. Hip, Hip: the torso yaw in the chain
 
 For target i, x ~ U(1.5, 4) m ahead and y ~ U(-1.5, 1.5) m aside on the Hubo's floor (the
 ball's centre one radius up), drawn from Python's random.Random(seed). Each is planned
@@ -41,11 +42,15 @@ def main():
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--samples", type=int, default=100000, help="SRM samples of the right-arm map")
     ap.add_argument("--budget-ms", type=float, default=100.0)
+    ap.add_argument("--root", default="", help="hold the robot at this link (throwmap --root), e.g. Hip")
+    ap.add_argument("--chain-base", default="", help="the planned chain's base link (plan --chain-base), e.g. Hip")
     ap.add_argument("--bin", default=os.path.join(os.path.dirname(__file__), "..", "build", "cli", "throwmap"))
     ap.add_argument("--json", action="store_true", help="print one JSON row per target and method instead")
     a = ap.parse_args()
     if a.n < 1:
         sys.exit("throw-targets: --n must be >= 1")
+    glob = ["--root", a.root] if a.root else []
+    chain = ["--chain-base", a.chain_base] if a.chain_base else []
     rng = random.Random(a.seed)
     targets = [(rng.uniform(1.5, 4.0), rng.uniform(-1.5, 1.5)) for _ in range(a.n)]
     rows = []
@@ -57,8 +62,8 @@ def main():
                 if method == "paper":
                     req.update({"entry": "step", "retarget": False})
                 plan_path = os.path.join(tmp, "plan.json")
-                rc, out, err = run([a.bin, "plan", "--request", "-", "--srm-cache", cache, "--srm-samples", str(a.samples),
-                                    "--out", plan_path], json.dumps(req))
+                rc, out, err = run([a.bin, *glob, "plan", *chain, "--request", "-", "--srm-cache", cache,
+                                    "--srm-samples", str(a.samples), "--out", plan_path], json.dumps(req))
                 if rc not in (0, 1):
                     sys.exit(f"throw-targets: plan failed ({rc}): {err}")
                 plan = json.load(open(plan_path))
@@ -68,7 +73,7 @@ def main():
                        "capability_reached": plan.get("capability", {}).get("reached", 0) > 0, "landing_error": None}
                 if plan["status"] == "ok":
                     sim_path = os.path.join(tmp, "sim.json")
-                    rc, out, err = run([a.bin, "simulate", "--plan", plan_path, "--out", sim_path])
+                    rc, out, err = run([a.bin, *glob, "simulate", "--plan", plan_path, "--out", sim_path])
                     if rc not in (0, 1):
                         sys.exit(f"throw-targets: simulate failed ({rc}): {err}")
                     sim = json.load(open(sim_path))
