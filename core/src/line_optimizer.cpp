@@ -5,6 +5,7 @@
 #include <Eigen/SVD>
 
 #include <algorithm>
+#include <initializer_list>
 #include <cmath>
 #include <limits>
 #include <optional>
@@ -113,22 +114,22 @@ class Problem {
   int first_jerk_point() const { return K_ > 0 ? -1 : 1; }
   int last_jerk_point() const { return S_ > 0 ? P_ - 1 : P_ - 3; }
   int jerk_points() const { return std::max(1, last_jerk_point() - first_jerk_point() + 1); }
-  std::vector<std::pair<int, double>> jerk_stencil(int n) const {
+  // Weights (pose, w) on poses k clamped into 0..P-1 (at rest beyond the ends), the
+  // weights of poses that clamp to the same one summed.
+  std::vector<std::pair<int, double>> clamped_stencil(std::initializer_list<std::pair<int, double>> terms) const {
     std::vector<std::pair<int, double>> w;
-    auto add = [&](int k, double c) {
+    for (auto [k, c] : terms) {
       k = std::clamp(k, 0, P_ - 1);
-      for (auto& [kk, cc] : w)
-        if (kk == k) {
-          cc += c;
-          return;
-        }
-      w.emplace_back(k, c);
-    };
-    add(n + 2, 1.0);
-    add(n + 1, -3.0);
-    add(n, 3.0);
-    add(n - 1, -1.0);
+      const auto same = std::find_if(w.begin(), w.end(), [k](const auto& e) { return e.first == k; });
+      if (same != w.end())
+        same->second += c;
+      else
+        w.emplace_back(k, c);
+    }
     return w;
+  }
+  std::vector<std::pair<int, double>> jerk_stencil(int n) const {
+    return clamped_stencil({{n + 2, 1.0}, {n + 1, -3.0}, {n, 3.0}, {n - 1, -1.0}});
   }
 
   // V_e at the state's shift; false where no launch reaches the target.
@@ -183,22 +184,8 @@ class Problem {
   // after, (2 c_{n-1} - 5 c_n + 4 c_{n+1} - c_{n+2}) / T_r^2; neighbours at rest beyond
   // an entry or a stop.
   std::vector<std::pair<int, double>> acceleration_stencil(int n, int side) const {
-    std::vector<std::pair<int, double>> w;
-    auto add = [&](int k, double c) {
-      k = std::clamp(k, 0, P_ - 1);
-      for (auto& [kk, cc] : w)
-        if (kk == k) {
-          cc += c;
-          return;
-        }
-      w.emplace_back(k, c);
-    };
     const int s = side == 0 ? 1 : -1;  // mirror images of each other
-    add(n - 2 * s, -1.0);
-    add(n - s, 4.0);
-    add(n, -5.0);
-    add(n + s, 2.0);
-    return w;
+    return clamped_stencil({{n - 2 * s, -1.0}, {n - s, 4.0}, {n, -5.0}, {n + s, 2.0}});
   }
 
   // A side is judged where its stencil stays on known poses: beyond an entry's first pose
