@@ -118,8 +118,8 @@ class Problem {
   // weights of poses that clamp to the same one summed.
   std::vector<std::pair<int, double>> clamped_stencil(std::initializer_list<std::pair<int, double>> terms) const {
     std::vector<std::pair<int, double>> w;
-    for (auto [k, c] : terms) {
-      k = std::clamp(k, 0, P_ - 1);
+    for (const auto& [pose, c] : terms) {
+      const int k = std::clamp(pose, 0, P_ - 1);
       const auto same = std::find_if(w.begin(), w.end(), [k](const auto& e) { return e.first == k; });
       if (same != w.end())
         same->second += c;
