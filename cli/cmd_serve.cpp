@@ -13,6 +13,8 @@ void register_serve_command(CLI::App& app, GlobalOptions& global) {
   server::add_serve_flags(*cmd, *options, false, false);
   cmd->callback([options, &global] {
     options->app.model_path = global.model_path;
+    options->app.root_link = global.root_link;
+    options->app.proxies = proxy_source_from_string(global.proxies, "--proxies");
     options->app.robot_path = global.robot_path;
     options->app.acm_cache = global.cache_dir;
     options->server.threads = global.threads;

@@ -25,6 +25,7 @@ struct GlobalOptions {
   std::string robot_path;  // robot profile JSON; empty = derived (robot_profile.hpp)
   std::string floating_base = "fix";  // fix | refuse
   std::string cache_dir;   // --acm-cache: sampled ACMs; empty = default_cache_dir()
+  std::string proxies = "auto";  // --proxies: published | decomposed | auto (proxy_source.hpp)
 };
 
 // Loads the model named by the global options (once per process). A floating base held

@@ -24,6 +24,8 @@ Model load_model_once(const GlobalOptions& global) {
   else if (global.floating_base != "fix")
     throw InputError("--floating-base", "must be fix or refuse, got '" + global.floating_base + "'");
   options.root_link = global.root_link;
+  options.proxies = proxy_source_from_string(global.proxies, "--proxies");
+  options.proxy_threads = global.threads;
   Model model = load_robot_model(global.model_path, options);
   for (const std::string& j : model.fixed_floating_joints)
     std::cerr << "throwmap: note: floating joint '" << j
@@ -121,7 +123,8 @@ constexpr const char* kExitCodeHelp =
     "whose ball did not land or whose run went non-finite); 2 usage error or bad input (unknown or\n"
     "misplaced option, value out of range, missing required option, unreadable or malformed input,\n"
     "unwritable output); 69 rendering unavailable (no EGL / gnuplot / ffmpeg); 70 internal error.\n"
-    "Global options (--model, --root, --robot, --threads, --floating-base, --acm-cache) go before or after the subcommand.";
+    "Global options (--model, --root, --robot, --proxies, --threads, --floating-base, --acm-cache) go before or after the\n"
+    "subcommand.";
 
 // Every CLI11 parse error is a usage error (CLI11's own codes are 100+); help and version are
 // successes. The one place CLI11's parse errors are mapped.
@@ -152,6 +155,12 @@ int main(int argc, char** argv) {
                  "default: derived from the model");
   app.add_option("--floating-base", global.floating_base,
                  "A URDF floating joint: fix (held at its origin, the default) or refuse");
+  app.add_option("--proxies", global.proxies,
+                 "Collision proxies: published (the URDF's <collision>), decomposed (convex parts of each link's "
+                 "meshes) or auto (published when an ACM for them ships beside the URDF, as for the Hubo; else "
+                 "decomposed)")
+      ->check(CLI::IsMember({"published", "decomposed", "auto"}))
+      ->capture_default_str();
   app.add_option("--acm-cache", global.cache_dir,
                  "Where sampled ACMs are cached (default $THROWMAP_CACHE_DIR, $XDG_CACHE_HOME/throwmap or ~/.cache/throwmap)");
   // Global options are accepted after the subcommand too (subcommands inherit this).

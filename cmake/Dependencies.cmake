@@ -11,6 +11,10 @@ pkg_check_modules(FCL REQUIRED IMPORTED_TARGET fcl)
 find_path(NANOFLANN_INCLUDE_DIR nanoflann.hpp REQUIRED)
 find_path(TINYXML_INCLUDE_DIR tinyxml.h REQUIRED)
 find_library(TINYXML_LIBRARY tinyxml REQUIRED)
+# Convex decomposition of concave link meshes: HACD from Bullet's extras
+# (libbullet-extras-dev), on meshes first simplified by meshoptimizer (libmeshoptimizer-dev).
+find_library(HACD_LIBRARY HACD REQUIRED)
+find_package(meshoptimizer REQUIRED CONFIG)
 
 add_library(throwmap_bullet INTERFACE)
 target_include_directories(throwmap_bullet SYSTEM INTERFACE ${BULLET_INCLUDE_DIRS})

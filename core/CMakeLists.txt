@@ -15,7 +15,8 @@ target_include_directories(throwmap_core SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS} 
 target_link_libraries(throwmap_core
   PUBLIC Eigen3::Eigen Threads::Threads
   PUBLIC nlohmann_json::nlohmann_json
-  PRIVATE throwmap_bullet assimp::assimp ${urdfdom_LIBRARIES} throwmap_tinyxml ${GLPK_LIBRARY} ${CCD_LIBRARY})
+  PRIVATE throwmap_bullet assimp::assimp ${urdfdom_LIBRARIES} throwmap_tinyxml ${GLPK_LIBRARY} ${CCD_LIBRARY}
+          ${HACD_LIBRARY} meshoptimizer::meshoptimizer)
 target_compile_definitions(throwmap_core PRIVATE
   THROWMAP_ASSETS_DIR="${THROWMAP_ASSETS_DIR}"
   THROWMAP_VERSION="${PROJECT_VERSION}")

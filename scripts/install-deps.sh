@@ -15,12 +15,12 @@ if [[ $(id -u) -ne 0 ]]; then SUDO="sudo"; fi
 
 RUNTIME_PKGS=(
   libbullet3.24 libassimp5 liburdfdom-model3.0 liburdfdom-world3.0 libtinyxml2.6.2v5
-  libconsole-bridge1.0 libfcl0.7 libccd2 libpng16-16 libglpk40 zlib1g
+  libconsole-bridge1.0 libfcl0.7 libccd2 libpng16-16 libglpk40 zlib1g libbullet-extras3.24 libmeshoptimizer2d
   libegl1 libegl-mesa0 libgl1-mesa-dri libgles2 libopengl0 ca-certificates curl
 )
 BUILD_PKGS=(
   build-essential cmake pkg-config git ccache
-  libbullet-dev libeigen3-dev libassimp-dev libboost1.81-dev nlohmann-json3-dev
+  libbullet-dev libbullet-extras-dev libmeshoptimizer-dev libeigen3-dev libassimp-dev libboost1.81-dev nlohmann-json3-dev
   liburdfdom-dev libtinyxml-dev libfcl-dev libccd-dev libcli11-dev libnanoflann-dev
   libgtest-dev libgmock-dev libbenchmark-dev libglpk-dev
   libpng-dev zlib1g-dev libstb-dev libegl-dev libgles-dev libopengl-dev libgl1-mesa-dri libegl-mesa0

@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "collision_world_impl.hpp"
+#include "convex_hull.hpp"
 #include "throwmap/acm_sampler.hpp"
 #include "throwmap/atomic_file.hpp"
 #include "throwmap/error.hpp"
@@ -48,52 +49,6 @@ std::vector<Vec3> mesh_points_in_link(const Shape& shape) {
   points.reserve(shape.mesh->vertices.size());
   for (const Eigen::Vector3f& v : shape.mesh->vertices) points.push_back(shape.X_LG * v.cast<double>());
   return points;
-}
-
-// Convex hull as a triangle mesh with outward winding, vertices in the input's frame.
-std::shared_ptr<MeshData> convex_hull(const std::vector<Vec3>& points, const std::string& path) {
-  auto hull = std::make_shared<MeshData>();
-  hull->path = path;
-  if (points.size() < 4) return hull;
-  btConvexHullComputer computer;
-  computer.compute(points.front().data(), static_cast<int>(sizeof(Vec3)), static_cast<int>(points.size()), 0, 0);
-  // The computer rounds through integer coordinates; snap every hull vertex back to the
-  // input point it came from so that the input stays exactly inside.
-  for (int i = 0; i < computer.vertices.size(); ++i) {
-    const Vec3 v = to_eigen(computer.vertices[i]);
-    std::size_t best = 0;
-    double best_d2 = std::numeric_limits<double>::infinity();
-    for (std::size_t k = 0; k < points.size(); ++k) {
-      const double d2 = (points[k] - v).squaredNorm();
-      if (d2 < best_d2) {
-        best_d2 = d2;
-        best = k;
-      }
-    }
-    hull->vertices.push_back(points[best].cast<float>());
-  }
-  Vec3 mean = Vec3::Zero();
-  for (const auto& v : hull->vertices) mean += v.cast<double>();
-  mean /= std::max<double>(1.0, static_cast<double>(hull->vertices.size()));
-  for (int f = 0; f < computer.faces.size(); ++f) {
-    const btConvexHullComputer::Edge* first = &computer.edges[computer.faces[f]];
-    std::vector<int> loop;
-    const btConvexHullComputer::Edge* e = first;
-    do {
-      loop.push_back(e->getSourceVertex());
-      e = e->getNextEdgeOfFace();
-    } while (e != first && loop.size() < 4096);
-    for (std::size_t k = 1; k + 1 < loop.size(); ++k) {
-      Eigen::Vector3i tri(loop[0], loop[k], loop[k + 1]);
-      const Vec3 a = hull->vertices[static_cast<std::size_t>(tri[0])].cast<double>();
-      const Vec3 b = hull->vertices[static_cast<std::size_t>(tri[1])].cast<double>();
-      const Vec3 c = hull->vertices[static_cast<std::size_t>(tri[2])].cast<double>();
-      // Outward: the normal points away from an interior point (hull is convex).
-      if ((b - a).cross(c - a).dot(a - mean) < 0) std::swap(tri[1], tri[2]);
-      hull->triangles.push_back(tri);
-    }
-  }
-  return hull;
 }
 
 // GJK's support search is linear in the vertices, so hulls above this size are bounded
@@ -472,6 +427,13 @@ bool mesh_pair_colliding(const CollisionWorld::Impl& w, int a, int b, CollisionS
 
 // ---- Bullet shapes ----------------------------------------------------------------------
 
+Iso3 bullet_frame(const Shape& shape) {
+  if (shape.type != ShapeType::kMesh) return shape.X_LG;
+  Iso3 X_LB = Iso3::Identity();
+  X_LB.translation() = shape.X_LG * mesh_centroid(*shape.mesh);
+  return X_LB;
+}
+
 std::unique_ptr<btConvexShape> make_bullet_shape(const Shape& shape, double margin) {
   const auto m = static_cast<btScalar>(margin);
   switch (shape.type) {
@@ -490,7 +452,8 @@ std::unique_ptr<btConvexShape> make_bullet_shape(const Shape& shape, double marg
     case ShapeType::kSphere: return std::make_unique<btSphereShape>(static_cast<btScalar>(shape.radius));
     case ShapeType::kMesh: {
       std::vector<btVector3> points;
-      for (const auto& p : mesh_points_in_link(shape)) points.push_back(to_bt(p));
+      const Vec3 p_LB = bullet_frame(shape).translation();
+      for (const auto& p : mesh_points_in_link(shape)) points.push_back(to_bt(Vec3(p - p_LB)));
       auto hull = std::make_unique<btConvexHullShape>(points.front().m_floats, static_cast<int>(points.size()),
                                                       static_cast<int>(sizeof(btVector3)));
       hull->setMargin(m);
@@ -552,7 +515,7 @@ struct ReferenceWorld {
       if (w.options.mode == CollisionMode::kProxy) {
         for (const Shape& shape : g.shapes) {
           auto bt_shape = make_bullet_shape(shape, w.options.margin);
-          add(bt_shape.get(), l, to_bt(shape.type == ShapeType::kMesh ? Iso3::Identity() : shape.X_LG));
+          add(bt_shape.get(), l, to_bt(bullet_frame(shape)));
           shapes.push_back(std::move(bt_shape));
         }
       } else {
@@ -644,7 +607,7 @@ CollisionWorld::CollisionWorld(const Model& model, const CollisionOptions& optio
         prim.shape = make_bullet_shape(shape, options.margin);
         prim.core = prim_core(prim.shape.get());
         prim.link = l;
-        prim.X_LG = to_bt(shape.type == ShapeType::kMesh ? Iso3::Identity() : shape.X_LG);
+        prim.X_LG = to_bt(bullet_frame(shape));
         Vec3 c;
         double r;
         bounding_sphere(shape, c, r);

@@ -255,6 +255,11 @@ bool collision_pair(const CollisionWorld::Impl& w, int pi, bool want_depth, Coll
 double collision_pair_distance(const CollisionWorld::Impl& w, int pi, double cutoff, CollisionScratch::Impl& s);
 
 // Bullet shape of one proxy (not inflated again) with the margin applied.
+// The frame (in the link's) a shape's Bullet shape is built in: the shape's own; a hull's at
+// its centroid, so the shape's origin (libccd MPR's interior point) lies inside the hull
+// even for a convex part far from the link origin.
+Iso3 bullet_frame(const Shape& shape);
+// The Bullet shape of a proxy, in bullet_frame(shape).
 std::unique_ptr<btConvexShape> make_bullet_shape(const Shape& shape, double margin);
 
 inline btTransform to_bt(const Iso3& X) {

@@ -93,6 +93,8 @@ App::App(AppConfig config)
   {
     ModelLoadOptions mo;
     mo.root_link = config_.root_link;
+    mo.proxies = config_.proxies;
+    mo.proxy_threads = config_.compute_threads;
     const Model raw = load_robot_model(config_.model_path, mo);
     for (const std::string& j : raw.fixed_floating_joints)
       std::fprintf(stderr, "throwmap-server: floating joint '%s' is held fixed at its origin\n", j.c_str());

@@ -68,6 +68,7 @@ void add_robot_routes(App& app, Router& r) {
                            {"num_joints", m.joints.size()},
                            {"total_mass", m.total_mass()},
                            {"root_link", m.links.empty() ? std::string() : m.links[0].name},
+                           {"proxies", m.proxies},
                            {"links", std::move(links)},
                            // What `throwmap model profile` writes: chains, rest pose, floor, actuators, sources.
                            {"profile", nlohmann::json::parse(robot_profile_json(app.profile(), m))}});

@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <iostream>
+#include <map>
 #include <new>
 #include <thread>
 
@@ -39,6 +40,12 @@ void add_serve_flags(CLI::App& cmd, ServeOptions& o, bool with_model, bool with_
   if (with_model) {
     cmd.add_option("--model", o.app.model_path, "URDF of the robot (default: the embedded Hubo KHR-4)");
     cmd.add_option("--root", o.app.root_link, "Hold the robot at this link instead of the URDF's root (the Hubo: Hip)");
+    cmd.add_option("--proxies", o.app.proxies,
+                   "Collision proxies: published, decomposed or auto (published when an ACM for them ships beside "
+                   "the URDF, else decomposed)")
+        ->transform(CLI::CheckedTransformer(std::map<std::string, ProxySource>{{"published", ProxySource::kPublished},
+                                                                               {"decomposed", ProxySource::kDecomposed},
+                                                                               {"auto", ProxySource::kAuto}}));
     cmd.add_option("--robot", o.app.robot_path, "Robot profile JSON (default: derived from the model)");
     cmd.add_option("--acm-cache", o.app.acm_cache, "Where sampled ACMs are cached (default: the data directory, DIR/acm/)");
   }

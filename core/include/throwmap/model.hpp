@@ -94,6 +94,9 @@ struct Model {
 
   // URDF floating joints loaded as fixed joints at their origin (ModelLoadOptions::floating_base).
   std::vector<std::string> fixed_floating_joints;
+  // Where the collision shapes came from: "published" (the URDF's) or "decomposed"
+  // (apply_proxy_source, proxy_source.hpp); the shapes themselves are in hash().
+  std::string proxies = "published";
 
   // Set by reroot() (model_reroot.hpp): the link the robot is held at, and hash() of the
   // tree before it. Re-rooting moves no link relative to another, so an allowed-collision

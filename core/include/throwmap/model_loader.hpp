@@ -5,6 +5,8 @@
 #include <map>
 #include <string>
 
+#include "throwmap/proxy_source.hpp"
+
 #include "throwmap/model.hpp"
 
 namespace throwmap {
@@ -24,6 +26,10 @@ struct ModelLoadOptions {
   // Hold the robot at this link instead of the URDF's root (reroot(), at the home pose
   // after poses.json is read); empty: the URDF's root.
   std::string root_link;
+  // Where the collision proxies come from (proxy_source.hpp); applied before root_link.
+  // The library default keeps the URDF's own; the CLI and the server default to kAuto.
+  ProxySource proxies = ProxySource::kPublished;
+  int proxy_threads = 0;  // decomposition threads (<= 0: all cores)
 };
 
 // A `poses.json` beside the URDF adds named configurations (Model::named_poses).

@@ -29,6 +29,7 @@ namespace throwmap::server {
 struct AppConfig {
   std::filesystem::path model_path;  // empty: the embedded Hubo KHR-4
   std::string root_link;             // hold the robot at this link (ModelLoadOptions::root_link); empty: the URDF's root
+  ProxySource proxies = ProxySource::kAuto;  // where the collision proxies come from (proxy_source.hpp)
   std::filesystem::path robot_path;  // robot profile JSON; empty: derived (robot_profile.hpp)
   std::filesystem::path acm_cache;   // sampled ACMs; empty: default_cache_dir()
   std::filesystem::path data_dir = "throwmap-data";
