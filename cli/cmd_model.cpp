@@ -146,6 +146,7 @@ void run_check(const GlobalOptions& global, const CheckArgs& args) {
   json acm_stats = json::object();
   for (const auto& [r, count] : acm.stats()) acm_stats[to_string(r)] = count;
   const json out{{"model_hash", hash_to_hex(model.hash())},
+                 {"proxies", model.proxies},
                  {"mode", to_string(options.mode)},
                  {"inflation", options.inflation},
                  {"margin", options.margin},
@@ -163,7 +164,8 @@ void run_check(const GlobalOptions& global, const CheckArgs& args) {
   }
   std::ostringstream os;
   char line[256];
-  os << "proxy coverage of the shells at inflation " << options.inflation << " (tolerance 1e-9)\n";
+  os << "proxy coverage of the shells (" << model.proxies << " proxies) at inflation " << options.inflation
+     << " (tolerance 1e-9)\n";
   std::snprintf(line, sizeof line, "  %-18s %9s %9s %9s %7s %12s\n", "link", "vertices", "inside", "coverage", "proxies",
                 "worst_out_mm");
   os << line;

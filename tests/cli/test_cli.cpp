@@ -437,11 +437,12 @@ TEST_F(CliVendorRobot, PlanFlagsNameTheirChainAndBadOnesExitTwo) {
 }
 
 TEST_F(CliVendorRobot, AMapWhoseProxiesAlwaysCollideIsEmptyAndSaysWhy) {
-  // The sampled ACM allows the shoulder-roll link inside the chest's hull (it is there in
-  // every sample); with that pair checked again nothing is kept, and the warning and the
-  // JSON name the pair.
+  // With the URDF's own proxies (one hull per mesh), the sampled ACM allows the
+  // shoulder-roll link inside the chest's hull (it is there in every sample); with that
+  // pair checked again nothing is kept, and the warning and the JSON name the pair.
   const fs::path acm = dir_ / "acm_checked.json";
-  const CliRun sampled = run_cli({"--model", urdf(), "model", "acm", "--samples", "2000", "--threads", "2"});
+  const CliRun sampled =
+      run_cli({"--model", urdf(), "--proxies", "published", "model", "acm", "--samples", "2000", "--threads", "2"});
   ASSERT_EQ(sampled.exit_code, 0) << describe(sampled);
   json a = json::parse(sampled.out);
   json kept = json::array();
@@ -450,8 +451,9 @@ TEST_F(CliVendorRobot, AMapWhoseProxiesAlwaysCollideIsEmptyAndSaysWhy) {
   ASSERT_LT(kept.size(), a["pairs"].size()) << "the sampled ACM does not allow chest-r_shoulder_roll_link";
   a["pairs"] = kept;
   put(acm, a.dump());
-  const CliRun r = run_cli({"--model", urdf(), "--acm-cache", cache(), "srm", "build", "--chain-tip", "r_hand", "--acm",
-                            acm.string(), "--samples", "200", "--out", (dir_ / "empty.srm").string(), "--json"});
+  const CliRun r = run_cli({"--model", urdf(), "--proxies", "published", "--acm-cache", cache(), "srm", "build",
+                            "--chain-tip", "r_hand", "--acm", acm.string(), "--samples", "200", "--out",
+                            (dir_ / "empty.srm").string(), "--json"});
   ASSERT_EQ(r.exit_code, 0) << describe(r);
   EXPECT_NE(r.err.find("chest-r_shoulder_roll_link (100%)"), std::string::npos) << r.err;
   const json j = json::parse(r.out);
@@ -459,6 +461,18 @@ TEST_F(CliVendorRobot, AMapWhoseProxiesAlwaysCollideIsEmptyAndSaysWhy) {
   ASSERT_EQ(j["warnings"].size(), 2u) << j["warnings"];
   EXPECT_NE(j["warnings"][0].get<std::string>().find("empty"), std::string::npos) << j["warnings"];
   EXPECT_NE(j["warnings"][1].get<std::string>().find("chest-r_shoulder_roll_link"), std::string::npos) << j["warnings"];
+}
+
+TEST_F(CliVendorRobot, DecomposedProxiesDoNotSwallowTheShoulder) {
+  // The default for a robot without a shipped ACM: the chest's convex parts leave the
+  // shoulder free, so the sampled ACM checks the pair the single hull made always-colliding.
+  const CliRun sampled = run_cli({"--model", urdf(), "model", "acm", "--samples", "2000", "--threads", "2"});
+  ASSERT_EQ(sampled.exit_code, 0) << describe(sampled);
+  for (const json& pair : json::parse(sampled.out)["pairs"])
+    EXPECT_FALSE(pair["a"] == "chest" && pair["b"] == "r_shoulder_roll_link") << pair;
+  const CliRun bad = run_cli({"--model", urdf(), "--proxies", "hulls", "model", "info"});
+  EXPECT_EXIT_CODE(bad, 2);
+  EXPECT_NE(bad.err.find("--proxies"), std::string::npos) << bad.err;
 }
 
 // ---- atomic output files ----
