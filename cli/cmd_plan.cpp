@@ -75,7 +75,7 @@ void run_plan(const PlanCliOptions& o, const GlobalOptions& global) {
   const Model& model = robot.model;
   ThrowRequest base;
   if (!o.preset.empty()) {
-    base = preset_request(o.preset, "--preset");
+    base = robot.context.preset_request(o.preset, "--preset");
   }
   ThrowRequest request = base;
   if (!o.request_path.empty()) {

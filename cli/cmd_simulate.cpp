@@ -27,7 +27,7 @@ struct SimulateArgs {
   std::string bandwidth = default_text(SimulationOptions{}.bandwidth_hz);
   std::string damping = default_text(SimulationOptions{}.damping_ratio);
   std::vector<std::string> kp, kd;
-  std::string feedforward;  // default: default_feedforward(ideal)
+  std::string feedforward;  // default: RobotContext::feedforward(ideal)
   std::string drag = default_text(SimulationOptions{}.drag_coefficient);
   std::string time_cap = default_text(SimulationOptions{}.time_cap);
   std::string record_every = std::to_string(SimulationOptions{}.record_every);
@@ -114,7 +114,7 @@ void run(const SimulateArgs& a, const GlobalOptions& global) {
   o.bandwidth_hz = number("--bandwidth", a.bandwidth);
   o.damping_ratio = number("--damping", a.damping);
   o.ideal = a.ideal;
-  o.feedforward = a.feedforward.empty() ? default_feedforward(a.ideal) : feedforward_from_string(a.feedforward);
+  o.feedforward = a.feedforward.empty() ? robot.context.feedforward(a.ideal) : feedforward_from_string(a.feedforward);
   o.drag_coefficient = number("--drag", a.drag);
   o.time_cap = number("--time-cap", a.time_cap);
   o.record_every = static_cast<int>(integer("--record-every", a.record_every));

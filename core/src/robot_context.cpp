@@ -1,6 +1,12 @@
 #include "throwmap/robot_context.hpp"
 
+#include "throwmap/chain.hpp"
+#include "throwmap/kinematics.hpp"
+#include "throwmap/throw_style.hpp"
+
 #include <algorithm>
+#include <Eigen/LU>
+#include <cmath>
 #include <utility>
 
 namespace throwmap {
@@ -9,7 +15,9 @@ Model load_robot_model(const std::filesystem::path& urdf, const ModelLoadOptions
   return load_model(urdf.empty() ? hubo_urdf_path() : urdf, options);
 }
 
-Feedforward default_feedforward(bool ideal) { return ideal ? Feedforward::kInverseDynamics : Feedforward::kNone; }
+Feedforward RobotContext::feedforward(bool ideal) const {
+  return ideal || profile_.actuators_source == "urdf" ? Feedforward::kInverseDynamics : Feedforward::kNone;
+}
 
 RobotContext::RobotContext(const Model& raw, const std::filesystem::path& profile_file, ProfileOptions options)
     : options_(std::move(options)),
@@ -72,6 +80,50 @@ ThrowRequestLimits RobotContext::request_limits(ThrowRequestLimits caps) const {
   return caps;
 }
 
+namespace {
+
+// The shoulder's centre at q: the point nearest (least squares) to the axes of the arm's
+// first three joints from shoulder_joint(), the centre of a spherical shoulder (the Hubo:
+// RSP, RSR, RSY meet at y = -0.2145, the paper's Fig. 2 slice); the shoulder joint's origin
+// when the arm has fewer joints or the axes are parallel.
+Vec3 shoulder_centre(const Model& model, const Chain& chain, const VecX& q) {
+  KinematicsData data(model);
+  forward_kinematics(model, q, data);
+  const std::size_t first = shoulder_joint(model, chain);
+  auto origin = [&](std::size_t k) {
+    const Joint& j = model.joints[static_cast<std::size_t>(chain.joints[k])];
+    return std::pair<Vec3, Vec3>(data.X_WL[static_cast<std::size_t>(j.child_link)].translation(),
+                                 data.X_WL[static_cast<std::size_t>(j.child_link)].linear() * j.axis);
+  };
+  const Vec3 fallback = origin(first).first;
+  if (first + 3 > chain.joints.size()) return fallback;
+  Mat3 A = Mat3::Zero();
+  Vec3 b = Vec3::Zero();
+  for (std::size_t k = first; k < first + 3; ++k) {
+    const auto [o, a] = origin(k);
+    const Mat3 P = Mat3::Identity() - a.normalized() * a.normalized().transpose();  // off-axis projector
+    A += P;
+    b += P * o;
+  }
+  const Eigen::FullPivLU<Mat3> lu(A);
+  return lu.rank() == 3 ? Vec3(lu.solve(b)) : fallback;
+}
+
+}  // namespace
+
+ThrowRequest RobotContext::preset_request(const std::string& name, const std::string& field) const {
+  ThrowRequest r = throwmap::preset_request(name, field);
+  const double ball = SimulationOptions{}.ball_radius;
+  r.p_WT.z() = profile_.floor_z + ball;
+  double shoulder_y = r.p_WR ? r.p_WR->y() : 0.0;
+  if (const auto arm = profile_.chain_for_tip("")) {
+    const Chain chain = make_chain(model_, arm->base, arm->tip);
+    shoulder_y = std::round(shoulder_centre(model_, chain, profile_.rest).y() * 1e4) / 1e4;
+  }
+  r.p_WR = Vec3(0.0, shoulder_y, profile_.floor_z + 0.8);
+  return r;
+}
+
 ThrowRequest RobotContext::sweep_request() const {
   return sweep_base_request(profile_.floor_z + SimulationOptions{}.ball_radius);
 }
@@ -79,6 +131,7 @@ ThrowRequest RobotContext::sweep_request() const {
 SimulationOptions RobotContext::simulation_options() const {
   SimulationOptions o;
   o.floor_z = profile_.floor_z;
+  o.feedforward = feedforward(o.ideal);
   return o;
 }
 
@@ -91,6 +144,7 @@ SweepContext RobotContext::sweep_context(const CollisionWorld& world, const Spar
   c.index = &index;
   c.limits = profile_.actuators;
   c.floor_z = profile_.floor_z;
+  c.feedforward = feedforward(false);
   return c;
 }
 

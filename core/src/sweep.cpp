@@ -337,6 +337,7 @@ ojson sweep_row(const SweepContext& c, ThrowPlanner& planner, const SweepDefinit
   so.record_every = 0;
   so.stop = stop;
   so.floor_z = c.floor_z;
+  so.feedforward = c.feedforward;
   if (d.simulate) {
     const SimulationResult s = simulate_throw(*c.model, c.limits, commands, so);
     row["sim_status"] = to_string(s.status);

@@ -258,7 +258,7 @@ void add_plan_routes(App& app, Router& r) {
         "Request presets for the planner: the paper's experiment (section III) by its method and by the executable one",
         [&app](Request&) {
           nlohmann::json j = nlohmann::json::object();
-          for (const std::string& name : preset_names()) j[name] = to_json(preset_request(name), app.model());
+          for (const std::string& name : preset_names()) j[name] = to_json(app.robot().preset_request(name), app.model());
           return Response::json(j);
         });
 
@@ -270,7 +270,7 @@ void add_plan_routes(App& app, Router& r) {
           const std::string preset = get_string(body, "preset", std::string());
           if (!preset.empty()) {
             try {
-              base = preset_request(preset);
+              base = app.robot().preset_request(preset);
             } catch (const InputError& e) {
               throw ApiError(422, "invalid_value", e.rule(), "preset");
             }

@@ -32,8 +32,10 @@ nlohmann::json dotted(const nlohmann::json& obj, const std::string& prefix) {
   return out;
 }
 
-// Fields absent keep `o`'s values (the robot's defaults: RobotContext::simulation_options).
-SimulationOptions decode_options(const nlohmann::json& raw, SimulationOptions o) {
+// Fields absent keep the robot's defaults (RobotContext::simulation_options); the feedforward
+// follows the robot's rule for the actuators asked for (RobotContext::feedforward).
+SimulationOptions decode_options(const nlohmann::json& raw, const RobotContext& robot) {
+  SimulationOptions o = robot.simulation_options();
   if (raw.is_null()) return o;
   if (!raw.is_object()) throw ApiError(400, "bad_request", "must be an object", "options");
   reject_unknown_fields(raw, {"dt", "interpolation", "bandwidth_hz", "damping_ratio", "feedforward", "ideal",
@@ -50,9 +52,8 @@ SimulationOptions decode_options(const nlohmann::json& raw, SimulationOptions o)
     // The core default (cubic) unless the request names one.
     o.interpolation =
         interpolation_from_string(get_string(j, "options.interpolation", std::string(to_string(o.interpolation))));
-    // Core's rule: ideal actuators track with computed torque unless told otherwise.
     o.feedforward = feedforward_from_string(
-        get_string(j, "options.feedforward", std::string(to_string(default_feedforward(o.ideal)))));
+        get_string(j, "options.feedforward", std::string(to_string(robot.feedforward(o.ideal)))));
   } catch (const InputError& e) {
     throw ApiError(422, "invalid_value", e.rule(), "options." + e.field());
   }
@@ -182,7 +183,7 @@ void add_simulation_routes(App& app, Router& r) {
                            "plan");
           // The robot stands (and the ball lands) on its own floor.
           const SimulationOptions options =
-              decode_options(body.value("options", nlohmann::json()), app.robot().simulation_options());
+              decode_options(body.value("options", nlohmann::json()), app.robot());
           const MonteCarloRequest mc = decode_monte_carlo(body, app.config().max_monte_carlo_runs);
           const int wait_ms = static_cast<int>(get_integer(body, "wait_ms", 0, app.config().max_wait_ms, 0));
           const CommandTrajectory commands = command_trajectory(stored->plan);

@@ -12,7 +12,10 @@
 
 #include "test_support.hpp"
 #include "throwmap/error.hpp"
+#include "throwmap/chain.hpp"
+#include "throwmap/model_loader.hpp"
 #include "throwmap/robot_context.hpp"
+#include "throwmap/throw_style.hpp"
 #include "throwmap/throw_plan_json.hpp"
 
 namespace throwmap {
@@ -44,10 +47,20 @@ TEST(RobotContext, TheModelStandsAtTheProfilesRestPose) {
 }
 
 TEST(RobotContext, IdealActuatorsTrackWithComputedTorqueUnlessTold) {
-  EXPECT_EQ(default_feedforward(true), Feedforward::kInverseDynamics);
-  EXPECT_EQ(default_feedforward(false), Feedforward::kNone);
-  // Real actuators: the simulator's own default, a pure PD servo (the Hubo's).
-  EXPECT_EQ(default_feedforward(SimulationOptions{}.ideal), SimulationOptions{}.feedforward);
+  EXPECT_EQ(hubo().feedforward(true), Feedforward::kInverseDynamics);
+  EXPECT_EQ(hubo().feedforward(false), Feedforward::kNone);
+  // The Hubo's own actuators: the simulator's own default, a pure PD servo.
+  EXPECT_EQ(hubo().feedforward(SimulationOptions{}.ideal), SimulationOptions{}.feedforward);
+  EXPECT_EQ(hubo().simulation_options().feedforward, Feedforward::kNone);
+  // Actuators known only from a URDF: computed torque, in the simulation defaults too.
+  ProfileOptions o;
+  o.acm_samples = 500;
+  o.cache_dir = fs::temp_directory_path() / ("throwmap-test-feedforward-" + std::to_string(::getpid()));
+  const RobotContext vendor(load_model(test::data_dir() / "vendor_humanoid" / "vendor_humanoid.urdf"), "", o);
+  fs::remove_all(o.cache_dir);
+  ASSERT_EQ(vendor.profile().actuators_source, "urdf");
+  EXPECT_EQ(vendor.feedforward(false), Feedforward::kInverseDynamics);
+  EXPECT_EQ(vendor.simulation_options().feedforward, Feedforward::kInverseDynamics);
 }
 
 TEST(RobotContext, TheHuboDefaultMapIsTheRightArmMapBothFrontEndsBuilt) {
@@ -153,6 +166,38 @@ TEST(RobotContext, TheAcmSaysWhereItCameFrom) {
   EXPECT_EQ(mesh.acm.mode, "mesh");
 }
 
+TEST(RobotContext, PresetsArePlacedOnTheRobotsOwnFloorAndShoulder) {
+  // The Hubo's are the paper's numbers, bit for bit.
+  for (const std::string& name : preset_names()) {
+    const ThrowRequest placed = hubo().preset_request(name), paper = preset_request(name);
+    EXPECT_EQ(placed.p_WT, paper.p_WT) << name;
+    EXPECT_EQ(placed.p_WR, paper.p_WR) << name;
+    EXPECT_EQ(placed.pitch, paper.pitch) << name;
+    EXPECT_EQ(placed.method, paper.method) << name;
+  }
+  // Another robot: its floor (the ball resting on it) and its first arm's shoulder.
+  ProfileOptions o;
+  o.acm_samples = 500;
+  o.cache_dir = fs::temp_directory_path() / ("throwmap-test-presets-" + std::to_string(::getpid()));
+  const RobotContext vendor(load_model(test::data_dir() / "vendor_humanoid" / "vendor_humanoid.urdf"), "", o);
+  fs::remove_all(o.cache_dir);
+  const ThrowRequest r = vendor.preset_request("paper-executable");
+  const double floor = vendor.profile().floor_z;
+  EXPECT_NEAR(r.p_WT.z(), floor + 0.0285, 1e-12);
+  EXPECT_EQ(r.p_WT.x(), 3.0);
+  ASSERT_TRUE(r.p_WR);
+  EXPECT_NEAR(r.p_WR->z(), floor + 0.8, 1e-12);
+  const auto arm = vendor.profile().chain_for_tip("");
+  ASSERT_TRUE(arm);
+  // Its shoulder's first three axes: the reference point lies within 5 cm aside of the
+  // shoulder joint, on the arm's side of the body.
+  const ArmFrame frame = arm_frame(vendor.model(), make_chain(vendor.model(), arm->base, arm->tip), vendor.profile().rest);
+  EXPECT_NEAR(r.p_WR->y(), frame.p_WS.y(), 0.05);
+  EXPECT_GT(r.p_WR->y() * frame.side, 0.0);
+  EXPECT_NE(r.p_WR->y(), preset_request("paper").p_WR->y());
+  EXPECT_THROW(vendor.preset_request("nope", "--preset"), InputError);
+}
+
 TEST(RobotContext, ASweepContextCarriesTheRobotsActuatorsAndFloor) {
   const RobotContext& c = hubo();
   const CollisionWorld world(c.model(), CollisionOptions{}, c.acm(CollisionMode::kProxy).acm);
@@ -165,6 +210,7 @@ TEST(RobotContext, ASweepContextCarriesTheRobotsActuatorsAndFloor) {
   EXPECT_EQ(s.index, &index);
   EXPECT_EQ(s.floor_z, c.profile().floor_z);
   EXPECT_TRUE(s.limits.max_torque == c.profile().actuators.max_torque);
+  EXPECT_EQ(s.feedforward, c.feedforward(false));
 }
 
 TEST(RobotContext, APlanStartsAtTheRestPoseWithItsMapsStaticJoints) {

@@ -12,7 +12,8 @@
 //  * a plan starts from the rest pose with its map's static joints (initial_pose);
 //  * a target [x, y] is on the robot's own floor (request_limits, sweep_request), and the
 //    simulated ball lands on it (simulation_options, sweep_context);
-//  * ideal actuators track with computed torque unless told otherwise (default_feedforward);
+//  * ideal actuators, and actuators known only from the URDF, track with computed torque
+//    unless told otherwise (feedforward);
 //  * which ACM a collision world of a mode gets (acm).
 // The JSON of the simulation options and the Monte Carlo metadata is throw_plan_json.hpp's.
 #pragma once
@@ -40,10 +41,6 @@ constexpr std::uint64_t kDefaultMapSeed = 1;
 
 // The URDF at `urdf`, or the embedded Hubo KHR-4 when it is empty (load_model's errors).
 Model load_robot_model(const std::filesystem::path& urdf, const ModelLoadOptions& options = {});
-
-// Ideal actuators (unlimited torque and velocity) track with computed torque; real ones
-// are a pure PD servo, as the Hubo's are. The feedforward when none is asked for.
-Feedforward default_feedforward(bool ideal);
 
 // Where an ACM of a collision world came from, for a front end to say.
 struct RobotAcm {
@@ -92,9 +89,24 @@ class RobotContext {
 
   // `caps` with the robot's floor, so a request's target [x, y] lies on it.
   ThrowRequestLimits request_limits(ThrowRequestLimits caps = {}) const;
+  // A planner preset (preset_request, its InputError naming `field`) placed on this robot:
+  // the target 3 m ahead (+x, REP 103's forward) with the ball on the robot's floor, and the
+  // paper's reference point 0.8 m above the floor in the vertical slice through the first
+  // arm's shoulder centre (where its first three joint axes meet, at the rest pose, to
+  // 0.1 mm). The Hubo's are the paper's numbers: floor -1.074453, right shoulder y = -0.2145.
+  ThrowRequest preset_request(const std::string& name, const std::string& field = "preset") const;
   // The sweep's base request with its targets' ball centre one ball radius above the floor.
   ThrowRequest sweep_request() const;
-  // The simulation defaults with the robot's floor (where the ball lands and is measured).
+  // The feedforward when none is asked for. Ideal actuators (unlimited torque and velocity)
+  // track with computed torque. So do actuators known only from the URDF's effort and
+  // velocity: the robot has no servo model of its own, and the PD gain rule (sized on each
+  // joint's least inertia, after the Hubo's high-gain servos) does not carry over (the
+  // vendor robot's arm: least inertia 40x below its largest, 0.75 m miss at 2 m against
+  // 1.5 cm with computed torque). A robot's own actuator model (the Hubo's actuators.json)
+  // is a pure PD servo, as the Hubo's motor controllers are.
+  Feedforward feedforward(bool ideal) const;
+  // The simulation defaults with the robot's floor (where the ball lands and is measured)
+  // and feedforward(false).
   SimulationOptions simulation_options() const;
   // What a sweep on `map` needs: this model, its actuators and its floor.
   SweepContext sweep_context(const CollisionWorld& world, const SparseReachableMap& map, const SrmIndex& index) const;

@@ -123,6 +123,7 @@ struct SweepContext {
   const SrmIndex* index = nullptr;
   ActuatorLimits limits;
   double floor_z = SimulationOptions{}.floor_z;  // [m] in W, where the simulated ball lands
+  Feedforward feedforward = SimulationOptions{}.feedforward;  // the simulated servo's (RobotContext::feedforward)
 };
 
 struct SweepRunOptions {
