@@ -34,6 +34,8 @@ TEST(RobotProfileRoutes, AVendorHumanoidPlansAndSimulatesOnItsOwnFloor) {
   const auto robot = body_json(call(Method::kGet, "/api/robot", ""));
   EXPECT_NEAR(robot["profile"]["floor_z"].get<double>(), -0.80, 1e-6) << robot["profile"].dump();
   EXPECT_EQ(robot["profile"]["floor_source"], "feet");
+  // No ACM ships beside its URDF: its proxies are the convex parts of its meshes (auto).
+  EXPECT_EQ(robot["proxies"], "decomposed");
   // The default map is the profile's first arm (chest -> r_hand); [x, y] is on its floor.
   const auto p = call(Method::kPost, "/api/plans", R"({"request": {"target": [2.0, 0.0], "budget_ms": 0}})");
   ASSERT_EQ(p.status, 201) << p.body;
@@ -48,6 +50,9 @@ TEST(RobotProfileRoutes, AVendorHumanoidPlansAndSimulatesOnItsOwnFloor) {
   ASSERT_EQ(sim["state"], "done") << sim.dump();
   EXPECT_EQ(sim["result"]["status"], "landed");
   EXPECT_NEAR(sim["result"]["landing"]["p"][2].get<double>(), -0.80 + 0.0285, 2e-3);
+  // URDF-only actuators track with computed torque (RobotContext::feedforward): the ball
+  // lands near its target (the pure PD servo misses this robot's targets by decimetres).
+  EXPECT_LT(sim["result"]["landing"]["error"].get<double>(), 0.10) << sim["result"]["landing"].dump();
 }
 
 }  // namespace
