@@ -14,19 +14,6 @@ namespace throwmap {
 
 namespace {
 
-// Largest signed distance of p past the hull's face planes (<= 0 inside).
-double hull_excess(const MeshData& hull, const Vec3& p) {
-  double worst = -std::numeric_limits<double>::infinity();
-  for (const auto& t : hull.triangles) {
-    const Vec3 a = hull.vertices[static_cast<std::size_t>(t[0])].cast<double>();
-    const Vec3 n = (hull.vertices[static_cast<std::size_t>(t[1])].cast<double>() - a)
-                       .cross(hull.vertices[static_cast<std::size_t>(t[2])].cast<double>() - a);
-    const double len = n.norm();
-    if (len > 0) worst = std::max(worst, n.dot(p - a) / len);
-  }
-  return worst;
-}
-
 // Welded copy (meshoptimizer needs shared vertices; an STL has none), float positions.
 struct Indexed {
   std::vector<float> xyz;

@@ -52,4 +52,18 @@ std::shared_ptr<MeshData> convex_hull(const std::vector<Vec3>& points, const std
   return hull;
 }
 
+double hull_excess(const MeshData& hull, const Vec3& p) {
+  double worst = -std::numeric_limits<double>::infinity();
+  for (const auto& t : hull.triangles) {
+    const Vec3 a = hull.vertices[static_cast<std::size_t>(t[0])].cast<double>();
+    const Vec3 b = hull.vertices[static_cast<std::size_t>(t[1])].cast<double>();
+    const Vec3 c = hull.vertices[static_cast<std::size_t>(t[2])].cast<double>();
+    const Vec3 n = (b - a).cross(c - a);
+    const double len = n.norm();
+    if (len <= 0) continue;  // sliver from a fan triangulation: its face has other triangles
+    worst = std::max(worst, n.dot(p - a) / len);
+  }
+  return worst;
+}
+
 }  // namespace throwmap

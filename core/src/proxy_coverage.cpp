@@ -5,26 +5,11 @@
 #include <cmath>
 #include <limits>
 
+#include "convex_hull.hpp"
 #include "throwmap/error.hpp"
 
 namespace throwmap {
 
-namespace {
-// Largest excess of p_L over the hull's face planes (<= 0 inside).
-double hull_excess(const MeshData& hull, const Vec3& p_L) {
-  double worst = -std::numeric_limits<double>::infinity();
-  for (const auto& t : hull.triangles) {
-    const Vec3 a = hull.vertices[static_cast<std::size_t>(t[0])].cast<double>();
-    const Vec3 b = hull.vertices[static_cast<std::size_t>(t[1])].cast<double>();
-    const Vec3 c = hull.vertices[static_cast<std::size_t>(t[2])].cast<double>();
-    const Vec3 n = (b - a).cross(c - a);
-    const double len = n.norm();
-    if (len <= 0) continue;  // sliver from a fan triangulation: its face has other triangles
-    worst = std::max(worst, n.dot(p_L - a) / len);
-  }
-  return worst;
-}
-}  // namespace
 
 double distance_outside(const Shape& shape, const Vec3& p_L) {
   if (shape.type == ShapeType::kMesh) return std::max(0.0, hull_excess(*shape.mesh, p_L));
