@@ -26,6 +26,7 @@ Model load_model_once(const GlobalOptions& global) {
   options.root_link = global.root_link;
   options.proxies = proxy_source_from_string(global.proxies, "--proxies");
   options.proxy_threads = global.threads;
+  options.proxy_cache_dir = global.cache_dir.empty() ? default_cache_dir() : std::filesystem::path(global.cache_dir);
   Model model = load_robot_model(global.model_path, options);
   for (const std::string& j : model.fixed_floating_joints)
     std::cerr << "throwmap: note: floating joint '" << j
@@ -162,7 +163,7 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"published", "decomposed", "auto"}))
       ->capture_default_str();
   app.add_option("--acm-cache", global.cache_dir,
-                 "Where sampled ACMs are cached (default $THROWMAP_CACHE_DIR, $XDG_CACHE_HOME/throwmap or ~/.cache/throwmap)");
+                 "Where sampled ACMs and decomposed proxies are cached (default $THROWMAP_CACHE_DIR, $XDG_CACHE_HOME/throwmap or ~/.cache/throwmap)");
   // Global options are accepted after the subcommand too (subcommands inherit this).
   app.fallthrough();
   cli::register_model_commands(app, global);

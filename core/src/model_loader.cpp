@@ -433,7 +433,7 @@ Model load_from_xml(const std::string& xml, const fs::path& base_dir, const std:
 
 Model load_model_from_string(const std::string& urdf_xml, const fs::path& base_dir, const ModelLoadOptions& options) {
   Model model = load_from_xml(urdf_xml, base_dir, "<string>", options);
-  apply_proxy_source(model, options.proxies, options.proxy_threads);
+  apply_proxy_source(model, options.proxies, options.proxy_threads, {}, options.proxy_cache_dir);
   if (!options.root_link.empty()) return reroot(model, options.root_link);
   return model;
 }
@@ -442,7 +442,7 @@ Model load_model(const fs::path& urdf_path, const ModelLoadOptions& options) {
   const fs::path base = urdf_path.has_parent_path() ? urdf_path.parent_path() : fs::path(".");
   Model model = load_from_xml(read_file(urdf_path), base, fs::absolute(urdf_path).lexically_normal().string(), options);
   if (const fs::path poses = base / "poses.json"; fs::exists(poses)) load_named_poses(poses, model);
-  apply_proxy_source(model, options.proxies, options.proxy_threads);
+  apply_proxy_source(model, options.proxies, options.proxy_threads, {}, options.proxy_cache_dir);
   if (!options.root_link.empty()) return reroot(model, options.root_link);
   return model;
 }

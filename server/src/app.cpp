@@ -95,6 +95,7 @@ App::App(AppConfig config)
     mo.root_link = config_.root_link;
     mo.proxies = config_.proxies;
     mo.proxy_threads = config_.compute_threads;
+    mo.proxy_cache_dir = config_.acm_cache.empty() ? config_.data_dir : config_.acm_cache;
     const Model raw = load_robot_model(config_.model_path, mo);
     for (const std::string& j : raw.fixed_floating_joints)
       std::fprintf(stderr, "throwmap-server: floating joint '%s' is held fixed at its origin\n", j.c_str());

@@ -4,9 +4,12 @@
 #include "throwmap/proxy_source.hpp"
 
 #include <gtest/gtest.h>
+
+#include <fstream>
 #include <unistd.h>
 
 #include "test_support.hpp"
+#include "throwmap/allowed_collision_matrix.hpp"
 #include "throwmap/error.hpp"
 #include "throwmap/model_loader.hpp"
 #include "throwmap/proxy_coverage.hpp"
@@ -83,6 +86,34 @@ TEST(ProxySource, AVisualOnlyHandGetsProxies) {
 
 TEST(ProxySource, ThreadCountDoesNotChangeTheProxies) {
   EXPECT_EQ(load(vendor_urdf(), ProxySource::kDecomposed, 1).hash(), vendor_decomposed().hash());
+}
+
+TEST(ProxySource, DecomposedPartsAreCachedAndADamagedEntryIsReplaced) {
+  const auto dir = std::filesystem::temp_directory_path() / ("throwmap-test-proxy-cache-" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  ModelLoadOptions o;
+  o.proxies = ProxySource::kDecomposed;
+  o.proxy_cache_dir = dir;
+  const Model first = load_model(vendor_urdf(), o);  // decomposed, then written
+  EXPECT_EQ(first.hash(), vendor_decomposed().hash());
+  const auto file = dir / "proxies" / (hash_to_hex(load_model(vendor_urdf()).hash()) + "-decomposed.json");
+  ASSERT_TRUE(std::filesystem::exists(file));
+  const Model second = load_model(vendor_urdf(), o);  // read back: the same parts, bit for bit
+  EXPECT_EQ(second.hash(), first.hash());
+  EXPECT_EQ(second.proxies, "decomposed");
+  // A damaged entry is decomposed again and replaced.
+  { std::ofstream(file, std::ios::trunc) << "{\"key\": 1"; }
+  EXPECT_EQ(load_model(vendor_urdf(), o).hash(), first.hash());
+  EXPECT_GT(std::filesystem::file_size(file), 100u);
+  // Other decomposition options are another key: not read from this entry.
+  Model m = load_model(vendor_urdf());
+  ConvexDecompositionOptions coarse;
+  coarse.concavity = 20;
+  apply_proxy_source(m, ProxySource::kDecomposed, 0, coarse, dir);
+  Model direct = load_model(vendor_urdf());
+  apply_proxy_source(direct, ProxySource::kDecomposed, 0, coarse);
+  EXPECT_EQ(m.hash(), direct.hash());
+  std::filesystem::remove_all(dir);
 }
 
 TEST(ProxySource, TheDecomposedRestPoseIsFreeInBothModes) {

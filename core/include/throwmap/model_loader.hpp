@@ -30,6 +30,7 @@ struct ModelLoadOptions {
   // The library default keeps the URDF's own; the CLI and the server default to kAuto.
   ProxySource proxies = ProxySource::kPublished;
   int proxy_threads = 0;  // decomposition threads (<= 0: all cores)
+  std::filesystem::path proxy_cache_dir;  // decomposed parts cached here (apply_proxy_source); empty: none
 };
 
 // A `poses.json` beside the URDF adds named configurations (Model::named_poses).

@@ -11,6 +11,7 @@
 // Collision-world options (the 5 % inflation, margins) apply on top, as for any proxy.
 #pragma once
 
+#include <filesystem>
 #include <string>
 
 #include "throwmap/convex_decomposition.hpp"
@@ -26,8 +27,12 @@ ProxySource proxy_source_from_string(const std::string& s, const std::string& fi
 
 // Applies `source` to the model's collision shapes and returns what was applied (kAuto
 // resolved). Links are decomposed on up to `threads` threads (<= 0: all cores); the result
-// does not depend on the thread count.
+// does not depend on the thread count. With a `cache_dir`, the parts are kept in
+// cache_dir/proxies/<model hash>-decomposed.json (written atomically; an unreadable,
+// damaged or foreign entry is decomposed again and replaced; an unwritable directory only
+// loses the cache) and read from there next time: decomposing the Hubo takes seconds.
 ProxySource apply_proxy_source(Model& model, ProxySource source, int threads = 0,
-                               const ConvexDecompositionOptions& options = {});
+                               const ConvexDecompositionOptions& options = {},
+                               const std::filesystem::path& cache_dir = {});
 
 }  // namespace throwmap
