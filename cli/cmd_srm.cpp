@@ -6,13 +6,20 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <limits>
 #include <map>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "collision_cli.hpp"
 #include "commands.hpp"
+#include "throwmap/actuator_limits.hpp"
 #include "throwmap/error.hpp"
+#include "throwmap/kinematics.hpp"
+#include "throwmap/line_reach_bound.hpp"
+#include "throwmap/release_velocity.hpp"
+#include "throwmap/velocity_capability.hpp"
 #include "throwmap/sparse_reachable_map.hpp"
 #include "throwmap/srm_cache.hpp"
 #include "throwmap/srm_diagnosis.hpp"
@@ -51,6 +58,21 @@ struct ExportArgs {
   std::string format = "json";
   std::string color = "manipulability";
   std::string out;
+};
+
+struct ReachArgs {
+  std::string file;
+  std::string pitch = "45";
+  std::string yaw = "4";
+  std::vector<std::string> extra;
+  std::string line_time = "0.1";
+  std::string cell = "0.02";
+  std::string cover = "2";
+  std::string height = "0.8";
+  std::string gravity = "9.81";
+  std::string target;
+  std::string probe;
+  bool json = false;
 };
 
 struct SliceArgs {
@@ -119,18 +141,20 @@ class ProgressBar {
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
 };
 
+Vec3 parse_vec3(const std::string& flag, const std::string& text) {
+  std::vector<double> v;
+  std::stringstream ss(text);
+  for (std::string part; std::getline(ss, part, ',');) v.push_back(parse_double(flag, part));
+  if (v.size() != 3) throw InputError(flag, "expected three comma-separated numbers x,y,z [m]");
+  return Vec3(v[0], v[1], v[2]);
+}
+
 SrmRequest make_request(const BuildArgs& a, const SelectedRobot& robot) {
   SrmRequest r;
   const ArmChain arm = select_chain(robot, a.chain_base, a.chain_tip);
   r.chain_base = arm.base;
   r.chain_tip = arm.tip;
-  if (!a.tip_point.empty()) {
-    std::vector<double> v;
-    std::stringstream ss(a.tip_point);
-    for (std::string part; std::getline(ss, part, ',');) v.push_back(parse_double("--tip-point", part));
-    if (v.size() != 3) throw InputError("--tip-point", "expected three comma-separated numbers x,y,z [m]");
-    r.p_TE = Vec3(v[0], v[1], v[2]);
-  }
+  if (!a.tip_point.empty()) r.p_TE = parse_vec3("--tip-point", a.tip_point);
   r.active_joints = a.active;
   if (!a.static_json.empty()) {
     json j;
@@ -270,6 +294,129 @@ void run_export(const GlobalOptions& global, const ExportArgs& a) {
   }
 }
 
+// The fastest line the map can hold along a launch direction (line_reach_bound.hpp),
+// next to the pointwise capability, and the farthest floor target each allows.
+void run_reach(const GlobalOptions& global, const ReachArgs& a) {
+  constexpr double kDeg = M_PI / 180.0;
+  const double pitch = parse_double("--pitch", a.pitch), yaw = parse_double("--yaw", a.yaw);
+  if (!(pitch >= 0 && pitch <= 90)) throw InputError("--pitch", "must be within 0..90 degrees");
+  LineReachOptions o;
+  o.line_time = parse_double("--line-time", a.line_time);
+  o.cell = parse_double("--cell", a.cell);
+  const double cover = parse_double("--cover", a.cover);
+  if (!(cover >= 0 && cover <= 10 && cover == std::floor(cover))) throw InputError("--cover", "must be a whole number 0..10");
+  o.cover_cells = static_cast<int>(cover);
+  const double height = parse_double("--height", a.height), gravity = parse_double("--gravity", a.gravity);
+  if (!(gravity > 0)) throw InputError("--gravity", "must be > 0");
+  const Model model = load_selected_model(global);
+  const SparseReachableMap map = load_srm(a.file);
+  const Vec3 d_W(std::cos(pitch * kDeg) * std::cos(yaw * kDeg), std::cos(pitch * kDeg) * std::sin(yaw * kDeg),
+                 std::sin(pitch * kDeg));
+  std::vector<float> capability;
+  try {
+    capability = srm_velocity_capability(model, map, d_W, default_actuator_limits(model), global.threads, a.extra);
+  } catch (const InputError& e) {
+    rethrow_as_flag(e);
+  }
+  // Hand points in the world: the chain's base pose does not depend on its own joints.
+  auto hand_points = [&](const SparseReachableMap& m) {
+    const SrmBinding binding = bind_srm(model, m.header);
+    KinematicsData kin(model);
+    forward_kinematics(model, binding.q_template, kin);
+    const Iso3 X_WB = kin.X_WL[static_cast<std::size_t>(binding.chain.base_link)];
+    std::vector<Vec3> p(m.size());
+    for (std::size_t k = 0; k < m.size(); ++k) p[k] = X_WB * m.point(k).cast<double>();
+    return p;
+  };
+  const std::vector<Vec3> p_W = hand_points(map);
+  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  for (const Vec3& p : p_W) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  // With a target: the yaw follows it from each release point's own speed need.
+  ReleaseSpeedNeeded need;
+  Vec3 p_WT = Vec3::Zero();
+  if (!a.target.empty()) {
+    p_WT = parse_vec3("--target", a.target);
+    need = [&](const Vec3& p) {
+      ReleaseRequest rr;
+      rr.p_WT = p_WT;
+      rr.p_WR = p;
+      rr.pitch = pitch * kDeg;
+      rr.gravity = gravity;
+      const ReleaseVelocity v = solve_release_velocity(rr);
+      return v.ok() ? v.speed : std::numeric_limits<double>::infinity();
+    };
+  }
+  LineReachBound b;
+  try {
+    b = line_reach_bound(p_W, capability, d_W, o, need);
+  } catch (const InputError& e) {
+    rethrow_as_flag(e);
+  }
+  // The premise checked against another map of the same chain (another seed).
+  std::optional<double> covered;
+  std::size_t probe_samples = 0;
+  if (!a.probe.empty()) {
+    const SparseReachableMap probe = load_srm(a.probe);
+    if (probe.header.chain_base != map.header.chain_base || probe.header.chain_tip != map.header.chain_tip)
+      throw InputError("--probe", "must be a map of the same chain as the file");
+    probe_samples = probe.size();
+    const std::vector<float> probe_c =
+        srm_velocity_capability(model, probe, d_W, default_actuator_limits(model), global.threads, a.extra);
+    covered = cover_fraction(p_W, capability, hand_points(probe), probe_c, b.line_speed, o);
+  }
+  const double range_point = ballistic_range(b.pointwise_speed, pitch * kDeg, -height, gravity);
+  const double range_line = ballistic_range(b.line_speed, pitch * kDeg, -height, gravity);
+  if (a.json) {
+    json j = {{"direction", {d_W.x(), d_W.y(), d_W.z()}},
+              {"pitch_deg", pitch},
+              {"yaw_deg", yaw},
+              {"extra_joints", a.extra},
+              {"line_time", o.line_time},
+              {"cell", o.cell},
+              {"cover_cells", o.cover_cells},
+              {"samples", map.size()},
+              {"hand_min", {lo.x(), lo.y(), lo.z()}},
+              {"hand_max", {hi.x(), hi.y(), hi.z()}},
+              {"pointwise_speed", b.pointwise_speed},
+              {"line_speed", b.line_speed},
+              {"line_length", b.line_length},
+              {"samples_at_line_speed", b.samples_at_line_speed},
+              {"release_height", height},
+              {"range_pointwise", range_point},
+              {"range_line", range_line}};
+    if (covered) {
+      j["probe_samples"] = probe_samples;
+      j["probe_covered"] = *covered;
+    }
+    if (need) {
+      j["target"] = {p_WT.x(), p_WT.y(), p_WT.z()};
+      j["target_reached"] = b.target_speed.has_value();
+      j["target_speed"] = b.target_speed ? json(*b.target_speed) : json(nullptr);
+    }
+    write_output("", j.dump(2));
+    return;
+  }
+  std::ostringstream out;
+  out << "direction:  pitch " << pitch << " deg, yaw " << yaw << " deg; " << map.size() << " samples\n"
+      << "pointwise:  " << b.pointwise_speed << " m/s (farthest target " << range_point << " m from a release "
+      << height << " m above it)\n"
+      << "line:       " << b.line_speed << " m/s held for " << o.line_time << " s (a " << b.line_length
+      << " m segment; " << b.samples_at_line_speed << " samples that fast; farthest target " << range_line << " m)\n";
+  if (covered)
+    out << "premise:    " << 100.0 * *covered << " % of the probe map's samples that reach " << b.line_speed
+        << " m/s lie in the cover\n";
+  if (need)
+    out << "target:     " << (b.target_speed ? "a line at " + std::to_string(*b.target_speed).substr(0, 5) +
+                                                   " m/s passes a release point that reaches it"
+                                             : std::string("no line the map holds toward it passes a release point that "
+                                                           "reaches it: out of reach within the speed limits"))
+        << "\n";
+  write_output("", out.str());
+}
+
 void run_slice(const SliceArgs& a) {
   int axis = -1;
   if (a.axis == "x") axis = 0;
@@ -325,6 +472,27 @@ void register_srm_commands(CLI::App& app, GlobalOptions& global) {
   exp->callback([&global, e] { run_export(global, *e); });
 
   auto s = std::make_shared<SliceArgs>();
+  auto r = std::make_shared<ReachArgs>();
+  CLI::App* reach = srm->add_subcommand(
+      "reach", "Fastest straight line the map can hold along a launch direction, within the joint speed limits");
+  reach->add_option("file", r->file, "Map file")->required();
+  reach->add_option("--pitch", r->pitch, "Launch pitch [deg], 0..90")->capture_default_str();
+  reach->add_option("--yaw", r->yaw, "Launch yaw [deg] about the world z axis")->capture_default_str();
+  reach->add_option("--extra-joint", r->extra, "A joint outside the map whose speed adds (repeatable; e.g. TY)");
+  reach->add_option("--line-time", r->line_time, "How long the line is held, t_e [s]")->capture_default_str();
+  reach->add_option("--cell", r->cell, "Cover cell side [m]")->capture_default_str();
+  reach->add_option("--cover", r->cover, "A sample covers the cells within this many of its own")->capture_default_str();
+  reach->add_option("--height", r->height, "Release height above the target, for the ranges [m]")->capture_default_str();
+  reach->add_option("--gravity", r->gravity, "Gravity [m/s^2]")->capture_default_str();
+  reach->add_option("--target", r->target,
+                    "x,y,z [m]: also decide whether a held line passes a release point that reaches this target "
+                    "at the pitch (aim --yaw at it)");
+  reach->add_option("--probe", r->probe,
+                    "Another map of the same chain (another seed): report the fraction of its samples at the line "
+                    "speed that the cover contains (the bound's premise)");
+  reach->add_flag("--json", r->json, "Print JSON");
+  reach->callback([&global, r] { run_reach(global, *r); });
+
   CLI::App* slice = srm->add_subcommand("slice", "Points of a slab, e.g. the paper's Fig. 2 (y in [-0.22, -0.21])");
   slice->add_option("file", s->file, "Map file")->required();
   slice->add_option("--axis", s->axis, "x | y | z")->capture_default_str();

@@ -10,9 +10,14 @@ with `throwmap plan` by the paper method and by the executable one (same map, ca
 a temporary SRM cache), every plan with a trajectory is simulated with `throwmap simulate`
 (physical actuator model), and the table reports, per method: plans with a trajectory,
 executable plans, targets the velocity capability says are reachable (some SRM sample
-tried reaches |V_e| along V_e within the speed limits), median and p90 landing error of
-the simulated throws, and the median plan time. Prints a Markdown table; --json for rows.
+tried reaches |V_e| along V_e within the speed limits), targets the line's reach bound
+says are reachable (`throwmap srm reach --target` on the same map: some line held for
+t_e toward the target within the speed limits passes a release point from which its
+speed reaches the target), and how many of those got an executable plan, median and p90
+landing error of the simulated throws, and the median plan time. Prints a Markdown
+table; --json for rows.
 """
+import math
 import argparse
 import json
 import os
@@ -36,6 +41,20 @@ def p90(xs):
     return xs[min(len(xs) - 1, int(round(0.9 * (len(xs) - 1))))] if xs else float("nan")
 
 
+def line_bound_reaches(a, glob, map_path, request):
+    """Whether some line the map holds toward the target within the joint speed limits
+    passes a release point from which its speed reaches the target (`srm reach --target`,
+    the yaw aimed from the request's release point)."""
+    p, t = request["release_point"], request["target"]
+    yaw = math.degrees(math.atan2(t[1] - p[1], t[0] - p[0]))
+    rc, out, err = run([a.bin, *glob, "srm", "reach", map_path, f"--pitch={request['pitch_deg']}", f"--yaw={yaw}",
+                        f"--line-time={request['t_e']}", f"--gravity={request['gravity']}",
+                        f"--target={t[0]},{t[1]},{t[2]}", "--json"])
+    if rc != 0:
+        sys.exit(f"throw-targets: srm reach failed ({rc}): {err}")
+    return json.loads(out)["target_reached"]
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--n", type=int, default=100)
@@ -56,7 +75,12 @@ def main():
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         cache = os.path.join(tmp, "srm")
+        map_path = os.path.join(tmp, "map.srm")
+        rc, out, err = run([a.bin, *glob, "srm", "build", *chain, "--samples", str(a.samples), "--out", map_path])
+        if rc != 0:
+            sys.exit(f"throw-targets: srm build failed ({rc}): {err}")
         for i, (x, y) in enumerate(targets):
+            line_capable = None
             for method in ("paper", "executable"):
                 req = {"method": method, "target": [x, y, FLOOR + BALL_RADIUS], "budget_ms": a.budget_ms}
                 if method == "paper":
@@ -67,10 +91,13 @@ def main():
                 if rc not in (0, 1):
                     sys.exit(f"throw-targets: plan failed ({rc}): {err}")
                 plan = json.load(open(plan_path))
+                if line_capable is None:
+                    line_capable = line_bound_reaches(a, glob, map_path, plan["request"])
                 row = {"i": i, "x": x, "y": y, "method": method, "status": plan["status"],
                        "executable": bool(plan.get("feasible", False)), "plan_ms": plan["plan_ms"],
                        "speed": plan["release"]["speed"],
-                       "capability_reached": plan.get("capability", {}).get("reached", 0) > 0, "landing_error": None}
+                       "capability_reached": plan.get("capability", {}).get("reached", 0) > 0,
+                       "line_bound_reached": line_capable, "landing_error": None}
                 if plan["status"] == "ok":
                     sim_path = os.path.join(tmp, "sim.json")
                     rc, out, err = run([a.bin, *glob, "simulate", "--plan", plan_path, "--out", sim_path])
@@ -87,16 +114,20 @@ def main():
     if a.json:
         return
     print(f"{a.n} targets, seed {a.seed}, x in [1.5, 4] m, y in [-1.5, 1.5] m, {a.samples}-sample map, budget {a.budget_ms} ms\n")
-    print("| method | with a trajectory | executable | capability reached | median landing error [m] | p90 [m] | median plan [ms] |")
-    print("|---|---|---|---|---|---|---|")
+    print("| method | with a trajectory | executable | capability reached (pointwise) | line bound reached "
+          "(executable of those) | median landing error [m] | p90 [m] | median plan [ms] |")
+    print("|---|---|---|---|---|---|---|---|")
     for method in ("paper", "executable"):
         r = [x for x in rows if x["method"] == method]
         errs = [x["landing_error"] for x in r if x["landing_error"] is not None]
         ex = [x for x in r if x["executable"]]
         ex_errs = [x["landing_error"] for x in ex if x["landing_error"] is not None]
         cap = sum(x["capability_reached"] for x in r) if method == "executable" else None
+        line = [x for x in r if x["line_bound_reached"]]
+        line_ex = sum(x["executable"] for x in line)
         med = statistics.median(errs) if errs else float("nan")
         print(f"| {method} | {sum(x['status'] == 'ok' for x in r)} | {len(ex)} | {cap if cap is not None else '-'} | "
+              f"{len(line)} ({line_ex}) | "
               f"{med:.3f} (executable only: {statistics.median(ex_errs) if ex_errs else float('nan'):.3f}) | {p90(errs):.3f} | "
               f"{statistics.median(x['plan_ms'] for x in r):.1f} |")
 

@@ -11,12 +11,14 @@
 // the torque limits.
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "throw_planner_detail.hpp"
 #include "throwmap/error.hpp"
 #include "throwmap/inverse_dynamics.hpp"
 #include "throwmap/joint_ramp.hpp"
 #include "throwmap/line_optimizer.hpp"
+#include "throwmap/line_reach_bound.hpp"
 #include "throwmap/line_tracking.hpp"
 #include "throwmap/random.hpp"
 #include "throwmap/trapezoidal_profile.hpp"
@@ -231,34 +233,57 @@ void ThrowPlanner::Impl::plan_executable(ThrowPlan& out, int N, Clock::time_poin
   auto all_free = [&](const std::vector<VecX>& poses) {
     return std::all_of(poses.begin(), poses.end(), [&](const VecX& q) { return world.is_free(q, scratch); });
   };
-  // The line optimiser's first guess of an entry: the shortest ramp from rest to the
-  // line's first velocity within the entry's torque share, its poses clamped into the
-  // joint limits and kept only if collision-free (else none: the line alone is optimised
-  // and the ramp searched afterwards).
-  auto entry_guess = [&](const std::vector<VecX>& line_q, int rel) -> std::vector<VecX> {
-    const VecX c0 = chain_part(line_q.front()), qd0 = (chain_part(line_q[1]) - c0) / r.T_r;
-    for (int K = 1; K <= kMaxRampSteps; ++K) {
-      std::vector<VecX> trial;
-      for (const VecX& c : entry_ramp(c0, qd0, K, r.T_r)) trial.push_back(with_chain(line_q.front(), c));
-      if (entry_torque(trial, line_q, rel) > kRampTorqueShare) continue;
-      clamp_into_limits(trial);
-      if (!all_free(trial)) return {};
-      return trial;
+  // A guess clamped into the joint limits; where it touches the body, drawn towards the
+  // line's end pose (its displacement scaled by 1/2, 1/4, 0) until it is free: the
+  // optimiser then lengthens it within the limits and clear of the body.
+  auto shrink_until_free = [&](std::vector<VecX> ramp, const VecX& q_line) -> std::vector<VecX> {
+    clamp_into_limits(ramp);
+    for (double scale : {1.0, 0.5, 0.25, 0.0}) {
+      std::vector<VecX> trial = ramp;
+      for (VecX& q : trial) q = q_line + scale * (q - q_line);
+      if (all_free(trial)) return trial;
     }
     return {};
   };
-  // The same for the stop: the shortest ramp to rest within the stop's torque share.
+  // The shortest ramp of 1..kMaxRampSteps steps within the ramps' torque share, else
+  // the one with the least torque ratio (the optimiser lowers it).
+  auto gentlest_ramp = [&](const auto& ramp_of, const auto& ratio_of) {
+    std::vector<VecX> gentlest;
+    double gentlest_ratio = std::numeric_limits<double>::infinity();
+    for (int K = 1; K <= kMaxRampSteps; ++K) {
+      std::vector<VecX> trial = ramp_of(K);
+      const double ratio = ratio_of(trial);
+      if (ratio <= kRampTorqueShare) return trial;
+      if (ratio < gentlest_ratio) {
+        gentlest_ratio = ratio;
+        gentlest = std::move(trial);
+      }
+    }
+    return gentlest;
+  };
+  // The line optimiser's first guess of an entry: that ramp from rest to the line's first
+  // velocity, made free (shrink_until_free); none when even the line's own start pose is
+  // not (the line alone is optimised and the ramp searched afterwards).
+  auto entry_guess = [&](const std::vector<VecX>& line_q, int rel) -> std::vector<VecX> {
+    const VecX c0 = chain_part(line_q.front()), qd0 = (chain_part(line_q[1]) - c0) / r.T_r;
+    const auto ramp_of = [&](int K) {
+      std::vector<VecX> ramp;
+      for (const VecX& c : entry_ramp(c0, qd0, K, r.T_r)) ramp.push_back(with_chain(line_q.front(), c));
+      return ramp;
+    };
+    const auto ratio_of = [&](const std::vector<VecX>& ramp) { return entry_torque(ramp, line_q, rel); };
+    return shrink_until_free(gentlest_ramp(ramp_of, ratio_of), line_q.front());
+  };
+  // The same for the stop, to rest.
   auto stop_guess = [&](const std::vector<VecX>& line_q) -> std::vector<VecX> {
     const VecX cN = chain_part(line_q.back()), qdN = (cN - chain_part(line_q[line_q.size() - 2])) / r.T_r;
-    for (int K = 1; K <= kMaxRampSteps; ++K) {
-      std::vector<VecX> trial;
-      for (const VecX& c : stop_ramp(cN, qdN, K, r.T_r)) trial.push_back(with_chain(line_q.back(), c));
-      if (stop_torque(line_q, trial) > kRampTorqueShare) continue;
-      clamp_into_limits(trial);
-      if (!all_free(trial)) return {};
-      return trial;
-    }
-    return {};
+    const auto ramp_of = [&](int K) {
+      std::vector<VecX> ramp;
+      for (const VecX& c : stop_ramp(cN, qdN, K, r.T_r)) ramp.push_back(with_chain(line_q.back(), c));
+      return ramp;
+    };
+    const auto ratio_of = [&](const std::vector<VecX>& ramp) { return stop_torque(line_q, ramp); };
+    return shrink_until_free(gentlest_ramp(ramp_of, ratio_of), line_q.back());
   };
   auto try_candidate = [&](int i, bool optimise) -> Tried {
     SampleRng rng(r.seed, static_cast<std::uint64_t>(i));
@@ -575,6 +600,12 @@ void ThrowPlanner::Impl::plan_executable(ThrowPlan& out, int N, Clock::time_poin
       if (out.best_line_ratio > 0.0)
         out.why += "; the best optimised line (with its entry and stop) asks " +
                    std::to_string(out.best_line_ratio).substr(0, 4) + "x the limits' shares";
+      // The line's reach bound (line_reach_bound.hpp) over the whole map, about a second
+      // for 100k samples: only where the budget allows it.
+      if (!clocked || Clock::now() + std::chrono::seconds(2) < deadline)
+        out.why += "; " + line_bound_statement(r);
+      else
+        out.why += " (budget_ms 0 adds the joint speed limits' bound on any line toward the target)";
     }
     return;
   }
@@ -590,6 +621,30 @@ void ThrowPlanner::Impl::plan_executable(ThrowPlan& out, int N, Clock::time_poin
               (w->torque_ratio() >= w->velocity_ratio() ? "peak torque" : "no-load speed") + " by a factor " +
               std::to_string(w->ratio()).substr(0, 4);
   }
+}
+
+std::string ThrowPlanner::Impl::line_bound_statement(const ThrowRequest& r) const {
+  const ReleaseRequest rr = nominal_release(r);
+  const ReleaseVelocity nominal = solve_release_velocity(rr);
+  if (!nominal.ok()) return "";
+  const std::vector<float> capability = srm_velocity_capability(model, map, nominal.V_W, limits, 1);
+  std::vector<Vec3> p_W(map.size());
+  for (std::size_t k = 0; k < map.size(); ++k) p_W[k] = X_WB * map.point(k).cast<double>();
+  LineReachOptions o;
+  o.line_time = r.t_e;
+  const ReleaseSpeedNeeded need = [&](const Vec3& p) {
+    ReleaseRequest here = rr;
+    here.p_WR = p;
+    const ReleaseVelocity v = solve_release_velocity(here);
+    return v.ok() ? v.speed : std::numeric_limits<double>::infinity();
+  };
+  const LineReachBound b = line_reach_bound(p_W, capability, nominal.V_W, o, need);
+  const std::string fastest = std::to_string(b.line_speed).substr(0, 4) + " m/s";
+  if (!b.target_speed)
+    return "no straight line the map holds toward the target within the joint speed limits passes a release point "
+           "that reaches it (the fastest held for t_e: " + fastest + "; `throwmap srm reach`): out of reach";
+  return "within the joint speed limits alone a line of " + std::to_string(*b.target_speed).substr(0, 4) +
+         " m/s could reach it (the fastest held for t_e: " + fastest + "), so torques, the body or the entry and stop decide";
 }
 
 }  // namespace throwmap

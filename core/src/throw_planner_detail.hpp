@@ -3,6 +3,8 @@
 // executable_planner.cpp: the search on the physical actuator model).
 #pragma once
 
+#include <string>
+
 #include <chrono>
 
 #include "throwmap/inverse_dynamics.hpp"
@@ -57,6 +59,9 @@ struct ThrowPlanner::Impl {
   void prepare(ThrowRequest& r, ThrowPlan& out, int& N);
   void plan_paper(ThrowPlan& out, int N);
   void plan_executable(ThrowPlan& out, int N, std::chrono::steady_clock::time_point t0);
+  // Why nothing was found, as far as the joint speed limits alone show: the line's reach
+  // bound over the whole map toward r's target (line_reach_bound.hpp).
+  std::string line_bound_statement(const ThrowRequest& r) const;
   // Landing point, miss and feasible from the chosen line (both methods).
   void finish(ThrowPlan& out) const;
 };

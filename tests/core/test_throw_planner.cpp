@@ -299,6 +299,31 @@ TEST(ThrowPlanner, TorsoYawInTheChainLands) {
   EXPECT_NEAR(s.release_v_W.norm(), p.release.speed, 0.03 * p.release.speed);
 }
 
+TEST(ThrowPlanner, NothingFoundSaysWhetherTheSpeedLimitsAloneRuleTheTargetOut) {
+  NEED_HUBO();
+  // The paper's 3 m target: the arm's lines cannot hold its 4.85 m/s (line_reach_bound);
+  // 1.5 m ahead needs about 2.6 m/s, which a line can, so there the search decides.
+  ThrowRequest far = paper_executable_preset_request();
+  far.budget_ms = 0.0;
+  far.max_candidates = 20;
+  const ThrowPlan p = planner.plan(far);
+  ASSERT_EQ(p.status, PlanStatus::kNoCandidate);
+  EXPECT_NE(p.why.find("passes a release point that reaches it"), std::string::npos) << p.why;
+  EXPECT_NE(p.why.find("out of reach"), std::string::npos) << p.why;
+  ThrowRequest near = far;
+  near.p_WT = Vec3(1.5, 0.0, -1.074453 + 0.0285);
+  near.max_candidates = 1;  // its one candidate (seed 1) fails: the search, not the speeds
+  const ThrowPlan q = planner.plan(near);
+  ASSERT_EQ(q.status, PlanStatus::kNoCandidate);
+  EXPECT_NE(q.why.find("within the joint speed limits alone a line of"), std::string::npos) << q.why;
+  // With a clock too short for the bound, a hint instead of a second of work.
+  far.budget_ms = 50.0;
+  far.max_candidates = 2000;
+  const ThrowPlan c = planner.plan(far);
+  ASSERT_EQ(c.status, PlanStatus::kNoCandidate);
+  EXPECT_NE(c.why.find("budget_ms 0 adds"), std::string::npos) << c.why;
+}
+
 TEST(ThrowPlanner, ExecutableMethodStatusesAndInputErrors) {
   NEED_HUBO();
   ThrowRequest r = short_executable_request();

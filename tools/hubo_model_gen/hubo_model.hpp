@@ -127,6 +127,8 @@ struct Chosen {
   static constexpr double kContinuousFraction = 0.3; // continuous / peak torque of the motor class
   static constexpr double kShoulderRotorInertia = 3.35e-6;  // kg m^2: 60 W Maxon RE 30 class rotor (33.5 g cm^2)
   static constexpr double kWristRotorInertia = 1.08e-6;     // kg m^2: 20 W Maxon RE 25 class rotor (10.8 g cm^2)
+  // rad/s: the facts' arm motor speed; their arm no-load speeds are it over the reduction.
+  static constexpr double kArmMotorSpeed = 9000.0 * 2.0 * 3.14159265358979323846 / 60.0;
 };
 
 inline std::string lower_axis_name(int axis) { return axis == 0 ? "x" : (axis == 1 ? "y" : "z"); }
@@ -516,6 +518,14 @@ inline Model build_model(const json& facts) {
                  "ratio), 10 N m (25x the head's gravity torque of about 0.4 N m)";
     } else {
       throw std::runtime_error("no actuator rule for joint " + name);
+    }
+    // An arm joint without a published reduction (the wrist roll and pitch): the facts'
+    // own rule, no-load speed = 9000 rpm / reduction, rounded to a whole ratio.
+    const bool arm = name.size() == 3 && (name[0] == 'R' || name[0] == 'L') &&
+                     std::string("SP SR SY EP WY WR WP").find(name.substr(1)) != std::string::npos;
+    if (arm && a.reduction.is_null()) {
+      a.reduction = std::round(Chosen::kArmMotorSpeed / a.max_velocity.get<double>());
+      a.source += "; reduction inferred by the facts' rule (9000 rpm / " + a.max_velocity.dump() + " rad/s)";
     }
     model.actuators[name] = a;
   }

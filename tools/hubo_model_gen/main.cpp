@@ -177,7 +177,7 @@ std::string actuators_text(const Model& model, const json& facts) {
       "max_velocity_rad_s is the no-load speed (9000 rpm motor / reduction for the arms), max_torque_Nm the peak "
       "torque (the drive's current limit at the joint); shutdown_torque_Nm = the peak torque and shutdown_window_s "
       "(chosen) give the motor controllers' over-torque shutdown; continuous_torque_Nm is a chosen estimate, "
-      "reported only. rotor_inertia_kgm2 is not published for Jaemi and is left unknown (not modelled). "
+      "reported only. rotor_inertia_kgm2 is not published for Jaemi: an estimate of the motor class, for the arms. "
       "See README.md.";
   out["caps_profile"] = {{"name", "openhubo"},
                          {"source", "max_acceleration_rad_s2: the openHubo model's trajectory caps (software limits for "
@@ -197,7 +197,7 @@ std::string actuators_text(const Model& model, const json& facts) {
     const std::string base = name.size() == 3 ? name.substr(1) : "";
     if (!a.reduction.is_null() && (name[0] == 'R' || name[0] == 'L')) {
       if (base == "SP" || base == "SR" || base == "SY" || base == "EP") e["rotor_inertia_kgm2"] = Chosen::kShoulderRotorInertia;
-      else if (base == "WY") e["rotor_inertia_kgm2"] = Chosen::kWristRotorInertia;
+      else if (base == "WY" || base == "WR" || base == "WP") e["rotor_inertia_kgm2"] = Chosen::kWristRotorInertia;
     }
     e["source"] = a.source;
     joints[name] = e;
@@ -305,7 +305,10 @@ std::string readme_text(const Model& model, const MeshReport& rep) {
        "  Maxon RE 30 class motor, rotor " << exact(Chosen::kShoulderRotorInertia) << " kg m^2 (33.5 g cm^2), for the shoulder and elbow\n"
        "  joints (J_a 0.071 kg m^2 at RSP, 0.034 at RSR/RSY, 0.048 at REP); the wrist yaw a 20 W RE 25 class\n"
        "  rotor, " << exact(Chosen::kWristRotorInertia) << " kg m^2 (J_a 0.011 kg m^2). A lower bound: the harmonic drives' wave generators\n"
-       "  add to it. Joints without a published reduction (RWR, RWP, legs, neck) have none.\n\n"
+       "  add to it. The wrist roll and pitch have no published reduction; the facts' rule (arm no-load speed =\n"
+       "  9000 rpm / reduction) gives 100 for their 9.42 rad/s, and they share the wrist yaw's 9 N m and speed, so\n"
+       "  the same rotor class (J_a 0.011 kg m^2). Without it their only inertia is the hand's (~1e-3 kg m^2), and\n"
+       "  9 N m would turn them at thousands of rad/s^2, which no geared drive does. Legs and neck have none.\n\n"
        "| joint | velocity [rad/s] | acceleration [rad/s^2] | torque [N m] | source |\n|---|---|---|---|---|\n";
   for (const auto& name : model.movable_order) {
     const Actuator& a = model.actuators.at(name);
