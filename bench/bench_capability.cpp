@@ -19,6 +19,7 @@
 #include "throwmap/chain.hpp"
 #include "throwmap/collision_world.hpp"
 #include "throwmap/kinematics.hpp"
+#include "throwmap/line_reach_bound.hpp"
 #include "throwmap/model_loader.hpp"
 #include "throwmap/sparse_reachable_map.hpp"
 #include "throwmap/velocity_capability.hpp"
@@ -162,6 +163,30 @@ void BM_SrmBoundPruning(benchmark::State& state) {
   state.counters["frac_bound_ge_4.85"] = static_cast<double>(pass) / static_cast<double>(map.size());
 }
 BENCHMARK(BM_SrmBoundPruning)->Iterations(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The line's reach bound (line_reach_bound.hpp) over the 1M map toward the paper's
+// release direction, from the arm's capabilities (computed once, outside the timing).
+// Arg: cover cell side in mm (2 cells of cover). Counters: the bound and its length.
+void BM_LineReachBound(benchmark::State& state) {
+  const auto& map = map_1m();
+  static const std::vector<float> capability =
+      srm_velocity_capability(hubo().model, map, release_direction(), hubo().limits, kThreads);
+  static const std::vector<Vec3> p_W = [&] {
+    std::vector<Vec3> p(map.size());
+    for (std::size_t k = 0; k < map.size(); ++k) p[k] = map.point(k).cast<double>();  // Torso = world
+    return p;
+  }();
+  LineReachOptions o;
+  o.cell = 1e-3 * static_cast<double>(state.range(0));
+  LineReachBound b;
+  for (auto _ : state) {
+    b = line_reach_bound(p_W, capability, release_direction(), o);
+    benchmark::DoNotOptimize(b.line_speed);
+  }
+  state.counters["line_m_s"] = b.line_speed;
+  state.counters["line_m"] = b.line_length;
+}
+BENCHMARK(BM_LineReachBound)->Arg(20)->Arg(10)->Iterations(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 }  // namespace throwmap

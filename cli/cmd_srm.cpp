@@ -25,6 +25,7 @@
 #include "throwmap/srm_diagnosis.hpp"
 #include "throwmap/srm_export.hpp"
 #include "throwmap/srm_file.hpp"
+#include "throwmap/throw_style.hpp"
 
 namespace throwmap::cli {
 
@@ -72,6 +73,7 @@ struct ReachArgs {
   std::string gravity = "9.81";
   std::string target;
   std::string probe;
+  std::string style = "free";
   bool json = false;
 };
 
@@ -337,6 +339,18 @@ void run_reach(const GlobalOptions& global, const ReachArgs& a) {
   // With a target: the yaw follows it from each release point's own speed need.
   ReleaseSpeedNeeded need;
   Vec3 p_WT = Vec3::Zero();
+  ThrowStyle style = ThrowStyle::kFree;
+  try {
+    style = throw_style_from_string(a.style);
+  } catch (const InputError& e) {
+    rethrow_as_flag(e);
+  }
+  // The style judges a release point by the shoulder: where chain joints above it (a
+  // torso yaw) move it, a point alone does not fix it.
+  const SrmBinding binding = bind_srm(model, map.header);
+  const ArmFrame arm = arm_frame(model, binding.chain, binding.q_template);
+  if (style != ThrowStyle::kFree && arm.moves_with_chain)
+    throw InputError("--style", "needs a map whose chain does not move the shoulder (use free)");
   if (!a.target.empty()) {
     p_WT = parse_vec3("--target", a.target);
     need = [&](const Vec3& p) {
@@ -346,7 +360,8 @@ void run_reach(const GlobalOptions& global, const ReachArgs& a) {
       rr.pitch = pitch * kDeg;
       rr.gravity = gravity;
       const ReleaseVelocity v = solve_release_velocity(rr);
-      return v.ok() ? v.speed : std::numeric_limits<double>::infinity();
+      if (!v.ok() || !matches_style(style, arm, p, v.V_W)) return std::numeric_limits<double>::infinity();
+      return v.speed;
     };
   }
   LineReachBound b;
@@ -487,6 +502,9 @@ void register_srm_commands(CLI::App& app, GlobalOptions& global) {
   reach->add_option("--target", r->target,
                     "x,y,z [m]: also decide whether a held line passes a release point that reaches this target "
                     "at the pitch (aim --yaw at it)");
+  reach->add_option("--style", r->style,
+                    "With --target: release points of this style only (underhand | overhand | sidearm | free)")
+      ->capture_default_str();
   reach->add_option("--probe", r->probe,
                     "Another map of the same chain (another seed): report the fraction of its samples at the line "
                     "speed that the cover contains (the bound's premise)");

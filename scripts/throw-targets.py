@@ -12,8 +12,9 @@ a temporary SRM cache), every plan with a trajectory is simulated with `throwmap
 executable plans, targets the velocity capability says are reachable (some SRM sample
 tried reaches |V_e| along V_e within the speed limits), targets the line's reach bound
 says are reachable (`throwmap srm reach --target` on the same map: some line held for
-t_e toward the target within the speed limits passes a release point from which its
-speed reaches the target), and how many of those got an executable plan, median and p90
+t_e toward the target within the speed limits passes a release point of the request's
+style, any point with the torso yaw in the chain, from which its speed reaches the
+target), and how many of those got an executable plan, median and p90
 landing error of the simulated throws, and the median plan time. Prints a Markdown
 table; --json for rows.
 """
@@ -46,10 +47,13 @@ def line_bound_reaches(a, glob, map_path, request):
     passes a release point from which its speed reaches the target (`srm reach --target`,
     the yaw aimed from the request's release point)."""
     p, t = request["release_point"], request["target"]
+    # The request's style judges the release point by the shoulder, which a torso yaw in
+    # the chain moves: then any release point counts.
+    style = "free" if a.chain_base else request["style"]
     yaw = math.degrees(math.atan2(t[1] - p[1], t[0] - p[0]))
     rc, out, err = run([a.bin, *glob, "srm", "reach", map_path, f"--pitch={request['pitch_deg']}", f"--yaw={yaw}",
                         f"--line-time={request['t_e']}", f"--gravity={request['gravity']}",
-                        f"--target={t[0]},{t[1]},{t[2]}", "--json"])
+                        f"--target={t[0]},{t[1]},{t[2]}", f"--style={style}", "--json"])
     if rc != 0:
         sys.exit(f"throw-targets: srm reach failed ({rc}): {err}")
     return json.loads(out)["target_reached"]
@@ -65,7 +69,13 @@ def main():
     ap.add_argument("--chain-base", default="", help="the planned chain's base link (plan --chain-base), e.g. Hip")
     ap.add_argument("--bin", default=os.path.join(os.path.dirname(__file__), "..", "build", "cli", "throwmap"))
     ap.add_argument("--json", action="store_true", help="print one JSON row per target and method instead")
+    ap.add_argument("--from-jsonl", default="", help="print the table of rows a --json run saved, running nothing")
     a = ap.parse_args()
+    if a.from_jsonl:
+        with open(a.from_jsonl) as f:
+            rows = [json.loads(line) for line in f if line.strip()]
+        print_table(rows, f"{len(rows) // 2} targets from {a.from_jsonl}")
+        return
     if a.n < 1:
         sys.exit("throw-targets: --n must be >= 1")
     glob = ["--root", a.root] if a.root else []
@@ -113,7 +123,12 @@ def main():
                     print(json.dumps(row), flush=True)
     if a.json:
         return
-    print(f"{a.n} targets, seed {a.seed}, x in [1.5, 4] m, y in [-1.5, 1.5] m, {a.samples}-sample map, budget {a.budget_ms} ms\n")
+    print_table(rows, f"{a.n} targets, seed {a.seed}, x in [1.5, 4] m, y in [-1.5, 1.5] m, {a.samples}-sample map, "
+                      f"budget {a.budget_ms} ms")
+
+
+def print_table(rows, title):
+    print(title + "\n")
     print("| method | with a trajectory | executable | capability reached (pointwise) | line bound reached "
           "(executable of those) | median landing error [m] | p90 [m] | median plan [ms] |")
     print("|---|---|---|---|---|---|---|---|")

@@ -632,17 +632,22 @@ std::string ThrowPlanner::Impl::line_bound_statement(const ThrowRequest& r) cons
   for (std::size_t k = 0; k < map.size(); ++k) p_W[k] = X_WB * map.point(k).cast<double>();
   LineReachOptions o;
   o.line_time = r.t_e;
+  // A release point counts where the style allows it (with a torso yaw in the chain the
+  // shoulder moves with the pose, which a point alone does not fix: then any point).
   const ReleaseSpeedNeeded need = [&](const Vec3& p) {
     ReleaseRequest here = rr;
     here.p_WR = p;
     const ReleaseVelocity v = solve_release_velocity(here);
-    return v.ok() ? v.speed : std::numeric_limits<double>::infinity();
+    if (!v.ok() || (!arm.moves_with_chain && !matches_style(r.style, arm, p, v.V_W)))
+      return std::numeric_limits<double>::infinity();
+    return v.speed;
   };
   const LineReachBound b = line_reach_bound(p_W, capability, nominal.V_W, o, need);
   const std::string fastest = std::to_string(b.line_speed).substr(0, 4) + " m/s";
   if (!b.target_speed)
     return "no straight line the map holds toward the target within the joint speed limits passes a release point "
-           "that reaches it (the fastest held for t_e: " + fastest + "; `throwmap srm reach`): out of reach";
+           "of the " + std::string(to_string(r.style)) + " style that reaches it (the fastest held for t_e: " + fastest +
+           "; `throwmap srm reach`): out of reach";
   return "within the joint speed limits alone a line of " + std::to_string(*b.target_speed).substr(0, 4) +
          " m/s could reach it (the fastest held for t_e: " + fastest + "), so torques, the body or the entry and stop decide";
 }

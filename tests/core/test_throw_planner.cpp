@@ -308,7 +308,7 @@ TEST(ThrowPlanner, NothingFoundSaysWhetherTheSpeedLimitsAloneRuleTheTargetOut) {
   far.max_candidates = 20;
   const ThrowPlan p = planner.plan(far);
   ASSERT_EQ(p.status, PlanStatus::kNoCandidate);
-  EXPECT_NE(p.why.find("passes a release point that reaches it"), std::string::npos) << p.why;
+  EXPECT_NE(p.why.find("passes a release point of the underhand style that reaches it"), std::string::npos) << p.why;
   EXPECT_NE(p.why.find("out of reach"), std::string::npos) << p.why;
   ThrowRequest near = far;
   near.p_WT = Vec3(1.5, 0.0, -1.074453 + 0.0285);
