@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "throw_planner_detail.hpp"
 #include "throwmap/error.hpp"
@@ -246,25 +247,35 @@ void ThrowPlanner::Impl::plan_executable(ThrowPlan& out, int N, Clock::time_poin
     return {};
   };
   // The shortest ramp of 1..kMaxRampSteps steps within the ramps' torque share, else
-  // the one with the least torque ratio (the optimiser lowers it).
+  // the one with the least torque ratio; .second: whether it is within the share.
   auto gentlest_ramp = [&](const auto& ramp_of, const auto& ratio_of) {
-    std::vector<VecX> gentlest;
+    std::pair<std::vector<VecX>, bool> gentlest{{}, false};
     double gentlest_ratio = std::numeric_limits<double>::infinity();
     for (int K = 1; K <= kMaxRampSteps; ++K) {
       std::vector<VecX> trial = ramp_of(K);
       const double ratio = ratio_of(trial);
-      if (ratio <= kRampTorqueShare) return trial;
+      if (ratio <= kRampTorqueShare) return std::pair<std::vector<VecX>, bool>{std::move(trial), true};
       if (ratio < gentlest_ratio) {
         gentlest_ratio = ratio;
-        gentlest = std::move(trial);
+        gentlest.first = std::move(trial);
       }
     }
     return gentlest;
   };
-  // The line optimiser's first guess of an entry: that ramp from rest to the line's first
-  // velocity, made free (shrink_until_free); none when even the line's own start pose is
-  // not (the line alone is optimised and the ramp searched afterwards).
-  auto entry_guess = [&](const std::vector<VecX>& line_q, int rel) -> std::vector<VecX> {
+  // The line optimiser's first guess of a ramp. Strict (the first pass, on the greedy line):
+  // a ramp within the share, clamped into the joint limits, kept only if collision-free,
+  // else none (the line alone is optimised: three times fewer poses). Gentle (the second
+  // pass, on a line already within its shares): the gentlest ramp, made free
+  // (shrink_until_free), so that the optimiser fits it into the joint ranges.
+  enum class Guess { kStrict, kGentle };
+  auto ramp_guess = [&](std::pair<std::vector<VecX>, bool> ramp, const VecX& q_line, Guess how) -> std::vector<VecX> {
+    if (how == Guess::kGentle) return shrink_until_free(std::move(ramp.first), q_line);
+    if (!ramp.second) return {};
+    clamp_into_limits(ramp.first);
+    return all_free(ramp.first) ? ramp.first : std::vector<VecX>{};
+  };
+  // From rest to the line's first velocity.
+  auto entry_guess = [&](const std::vector<VecX>& line_q, int rel, Guess how) -> std::vector<VecX> {
     const VecX c0 = chain_part(line_q.front()), qd0 = (chain_part(line_q[1]) - c0) / r.T_r;
     const auto ramp_of = [&](int K) {
       std::vector<VecX> ramp;
@@ -272,10 +283,10 @@ void ThrowPlanner::Impl::plan_executable(ThrowPlan& out, int N, Clock::time_poin
       return ramp;
     };
     const auto ratio_of = [&](const std::vector<VecX>& ramp) { return entry_torque(ramp, line_q, rel); };
-    return shrink_until_free(gentlest_ramp(ramp_of, ratio_of), line_q.front());
+    return ramp_guess(gentlest_ramp(ramp_of, ratio_of), line_q.front(), how);
   };
-  // The same for the stop, to rest.
-  auto stop_guess = [&](const std::vector<VecX>& line_q) -> std::vector<VecX> {
+  // From the line's last velocity to rest.
+  auto stop_guess = [&](const std::vector<VecX>& line_q, Guess how) -> std::vector<VecX> {
     const VecX cN = chain_part(line_q.back()), qdN = (cN - chain_part(line_q[line_q.size() - 2])) / r.T_r;
     const auto ramp_of = [&](int K) {
       std::vector<VecX> ramp;
@@ -283,7 +294,7 @@ void ThrowPlanner::Impl::plan_executable(ThrowPlan& out, int N, Clock::time_poin
       return ramp;
     };
     const auto ratio_of = [&](const std::vector<VecX>& ramp) { return stop_torque(line_q, ramp); };
-    return shrink_until_free(gentlest_ramp(ramp_of, ratio_of), line_q.back());
+    return ramp_guess(gentlest_ramp(ramp_of, ratio_of), line_q.back(), how);
   };
   auto try_candidate = [&](int i, bool optimise) -> Tried {
     SampleRng rng(r.seed, static_cast<std::uint64_t>(i));
@@ -342,13 +353,33 @@ void ThrowPlanner::Impl::plan_executable(ThrowPlan& out, int N, Clock::time_poin
     if (line.max_velocity_ratio > kLineSpeedShare ||
         (N >= 2 && detail::torque_ratio_window(model, chain_q, ball, line.q, 1, N, r.T_r, rel, r.gravity, limits, kin, false, false) > 1.0)) {
       if (!optimise) return Tried::kDeferred;
-      optimised_entry = entry_guess(line.q, rel);
-      optimised_stop = stop_guess(line.q);
+      optimised_entry = entry_guess(line.q, rel, Guess::kStrict);
+      optimised_stop = stop_guess(line.q, Guess::kStrict);
+      const auto line_deadline = clocked ? std::optional<Clock::time_point>(deadline) : std::nullopt;
       double ratio = 0.0;
       const bool refined = refine_line(model, chain, here, rel, r.T_r, dynamics, collision_free, proximity, line, line_W, V,
-                                       optimised_entry, optimised_stop, ratio,
-                                       clocked ? std::optional<Clock::time_point>(deadline) : std::nullopt, kin);
+                                       optimised_entry, optimised_stop, ratio, line_deadline, kin);
       if (ratio > 0.0 && (out.best_line_ratio == 0.0 || ratio < out.best_line_ratio)) out.best_line_ratio = ratio;
+      // A line within its shares whose entry or stop was not optimised with it: once more,
+      // from the optimised line, with gentle guesses of both (the ramp searches below
+      // often cannot fit them into the joint ranges left behind and beyond the line).
+      if (refined && (optimised_entry.empty() || optimised_stop.empty())) {
+        LineTrackingResult line_2 = line;
+        std::vector<Vec3> line_W_2 = line_W;
+        ReleaseVelocity V_2 = V;
+        std::vector<VecX> entry_2 = optimised_entry.empty() ? entry_guess(line.q, rel, Guess::kGentle) : optimised_entry;
+        std::vector<VecX> stop_2 = optimised_stop.empty() ? stop_guess(line.q, Guess::kGentle) : optimised_stop;
+        double ratio_2 = 0.0;
+        if (!entry_2.empty() && !stop_2.empty() &&
+            refine_line(model, chain, here, rel, r.T_r, dynamics, collision_free, proximity, line_2, line_W_2, V_2,
+                        entry_2, stop_2, ratio_2, line_deadline, kin)) {
+          line = std::move(line_2);
+          line_W = std::move(line_W_2);
+          V = V_2;
+          optimised_entry = std::move(entry_2);
+          optimised_stop = std::move(stop_2);
+        }
+      }
       if (!refined) {
         reject(RejectReason::kLineSpeed);
         return Tried::kDone;
@@ -602,10 +633,12 @@ void ThrowPlanner::Impl::plan_executable(ThrowPlan& out, int N, Clock::time_poin
                    std::to_string(out.best_line_ratio).substr(0, 4) + "x the limits' shares";
       // The line's reach bound (line_reach_bound.hpp) over the whole map, about a second
       // for 100k samples: only where the budget allows it.
-      if (!clocked || Clock::now() + std::chrono::seconds(2) < deadline)
-        out.why += "; " + line_bound_statement(r);
-      else
-        out.why += " (budget_ms 0 adds the joint speed limits' bound on any line toward the target)";
+      if (r.explain_bound) {
+        if (!clocked || Clock::now() + std::chrono::seconds(2) < deadline)
+          out.why += "; " + line_bound_statement(r);
+        else
+          out.why += " (budget_ms 0 adds the joint speed limits' bound on any line toward the target)";
+      }
     }
     return;
   }

@@ -72,39 +72,75 @@ class CoverGrid {
   std::vector<float> v_;
 };
 
-// The longest segment along d whose points all have cover value >= v, over lines
-// parallel to d spaced cell / 2 apart and stepped cell / 4; stops early once `enough`
-// is reached (enough <= 0: the true longest). With `need`, only runs that pass a point
-// p with need(p) <= v count.
-double longest_segment(const CoverGrid& grid, const Vec3& d, double cell, float v, double enough,
-                       const ReleaseSpeedNeeded& need = {}) {
-  Vec3 e1 = d.unitOrthogonal();
-  const Vec3 e2 = d.cross(e1);
-  const Vec3 o = grid.centre();
-  const double R = grid.half_diagonal();
-  const double ds = 0.5 * cell, dt = 0.25 * cell;
-  const int ns = static_cast<int>(std::ceil(R / ds)), nt = static_cast<int>(std::ceil(R / dt));
-  double best = 0.0;
-  for (int a = -ns; a <= ns; ++a)
-    for (int b = -ns; b <= ns; ++b) {
-      const Vec3 base = o + a * ds * e1 + b * ds * e2;
+// The cover sampled along lines parallel to d, spaced cell / 2 apart and stepped
+// cell / 4: only the stretches where some sample is near (cover value > 0), each point
+// with its cover value and, with a target, the speed a release there needs. Built once;
+// every threshold v is then a pass over these points alone.
+class LineStrips {
+ public:
+  LineStrips(const CoverGrid& grid, const Vec3& d, double cell, const ReleaseSpeedNeeded& need) : dt_(0.25 * cell) {
+    const Vec3 e1 = d.unitOrthogonal();
+    const Vec3 e2 = d.cross(e1);
+    const Vec3 o = grid.centre();
+    const double R = grid.half_diagonal();
+    const double ds = 0.5 * cell;
+    const int ns = static_cast<int>(std::ceil(R / ds)), nt = static_cast<int>(std::ceil(R / dt_));
+    for (int a = -ns; a <= ns; ++a)
+      for (int b = -ns; b <= ns; ++b) {
+        const Vec3 base = o + a * ds * e1 + b * ds * e2;
+        bool open = false;
+        for (int k = -nt; k <= nt; ++k) {
+          const Vec3 x = base + k * dt_ * d;
+          const float c = grid.at(x);
+          if (!(c > 0.0f)) {
+            open = false;
+            continue;
+          }
+          if (!open) strips_.emplace_back();
+          open = true;
+          strips_.back().push_back({c, need ? static_cast<float>(need(x)) : 0.0f});
+        }
+      }
+  }
+
+  // The least need over the points (infinite without any).
+  double min_need() const {
+    float m = std::numeric_limits<float>::infinity();
+    for (const auto& strip : strips_)
+      for (const Point& x : strip) m = std::min(m, x.need);
+    return m;
+  }
+
+  // The longest run of points with cover >= v (that passes a point whose need is <= v,
+  // with `use_need`); stops early once `enough` is reached (enough <= 0: the longest).
+  double longest(float v, double enough, bool use_need) const {
+    double best = 0.0;
+    for (const auto& strip : strips_) {
       int run = -1;  // covered steps in a row, minus one (the run's length in steps)
-      bool releasable = !need;  // the run passes a point from which v suffices
-      for (int k = -nt; k <= nt; ++k) {
-        const Vec3 x = base + k * dt * d;
-        if (grid.at(x) >= v) {
+      bool releasable = !use_need;
+      for (const Point& x : strip) {
+        if (x.cover >= v) {
           ++run;
-          releasable = releasable || need(x) <= v;
-          if (releasable) best = std::max(best, run * dt);
+          releasable = releasable || x.need <= v;
+          if (releasable) best = std::max(best, run * dt_);
           if (enough > 0 && best >= enough) return best;
         } else {
           run = -1;
-          releasable = !need;
+          releasable = !use_need;
         }
       }
     }
-  return best;
-}
+    return best;
+  }
+
+ private:
+  struct Point {
+    float cover;
+    float need;
+  };
+  double dt_;
+  std::vector<std::vector<Point>> strips_;
+};
 
 void check_input(const std::vector<Vec3>& p_W, const std::vector<float>& capability, const LineReachOptions& o) {
   if (p_W.size() != capability.size()) throw InputError("capability", "must have one value per hand point");
@@ -144,10 +180,11 @@ LineReachBound line_reach_bound(const std::vector<Vec3>& p_W, const std::vector<
   if (p_W.empty() || !(out.pointwise_speed > 0)) return out;
   const Vec3 d = d_W.normalized();
   const CoverGrid grid(p_W, capability, o);
+  const LineStrips strips(grid, d, o.cell, speed_needed);
   // holds(v): a segment of length v t_e at speed v; monotone (the cover shrinks and the
   // segment grows with v), so bisect on [0, pointwise_speed].
   auto holds = [&](double v) {
-    return longest_segment(grid, d, o.cell, static_cast<float>(v), v * o.line_time) >= v * o.line_time;
+    return strips.longest(static_cast<float>(v), v * o.line_time, false) >= v * o.line_time;
   };
   double lo = 0.0, hi = out.pointwise_speed;
   if (holds(hi)) {
@@ -159,21 +196,18 @@ LineReachBound line_reach_bound(const std::vector<Vec3>& p_W, const std::vector<
     }
   }
   out.line_speed = lo;
-  out.line_length = longest_segment(grid, d, o.cell, static_cast<float>(lo), 0.0);
+  out.line_length = strips.longest(static_cast<float>(lo), 0.0, false);
   out.samples_at_line_speed = static_cast<std::size_t>(
       std::count_if(capability.begin(), capability.end(), [&](float c) { return c >= lo; }));
   if (!speed_needed) return out;
   // Not monotone in v (a faster line needs a longer cover but suffices from farther), so
-  // scan v upwards from the least need of any sample to line_speed, above which no line
-  // of that length is covered at all.
-  double v_low = std::numeric_limits<double>::infinity();
-  for (const Vec3& p : p_W) v_low = std::min(v_low, speed_needed(p));
+  // scan v upwards, in steps of `tolerance`, from the least need of any point a line can
+  // pass to line_speed, above which no line of that length is covered at all.
+  const double v_low = strips.min_need();
   if (!std::isfinite(v_low)) return out;
-  // The cover reaches a few cm past the samples, where the need differs by a few cm/s at most.
-  for (double v = std::max(v_low - 0.5, o.tolerance); v <= out.line_speed + o.tolerance; v += o.tolerance) {
+  for (double v = std::max(v_low, o.tolerance); v <= out.line_speed + o.tolerance; v += o.tolerance) {
     const double length = std::min(v, out.line_speed) * o.line_time;
-    if (longest_segment(grid, d, o.cell, static_cast<float>(std::min(v, out.line_speed)), length, speed_needed) >=
-        length) {
+    if (strips.longest(static_cast<float>(std::min(v, out.line_speed)), length, true) >= length) {
       out.target_speed = v;
       break;
     }

@@ -286,6 +286,8 @@ ojson sweep_row(const SweepContext& c, ThrowPlanner& planner, const SweepDefinit
   request.p_WT.x() = target.x;
   request.p_WT.y() = target.y;
   request.seed = sweep_target_seed(d.seed, index, 0);
+  // The bound costs a few tenths of a second a target, more than most rows' own search.
+  request.explain_bound = false;
   const ThrowPlan plan = planner.plan(request);
 
   ojson row;

@@ -247,6 +247,42 @@ TEST(CliOutput, SrmBuildInfoExportAndSliceAgree) {
   fs::remove_all(d);
 }
 
+TEST(CliOutput, SrmReachBoundsTheLineAndRefusesBadFlags) {
+  const fs::path d = scratch("srm_reach");
+  const std::string m = (d / "m.srm").string(), probe = (d / "p.srm").string();
+  ASSERT_EQ(run_cli({"--threads", "2", "srm", "build", "--samples", "20000", "--seed", "1", "--out", m}).exit_code, 0);
+  ASSERT_EQ(run_cli({"--threads", "2", "srm", "build", "--samples", "5000", "--seed", "2", "--out", probe}).exit_code, 0);
+  // The paper's 3 m needs 4.85 m/s; 1 m ahead needs about 2 m/s.
+  const CliRun far = run_cli({"srm", "reach", m, "--target", "3,0,-1.045953", "--style", "underhand", "--probe", probe,
+                              "--json"});
+  ASSERT_EQ(far.exit_code, 0) << describe(far);
+  const json f = json::parse(far.out);
+  EXPECT_GT(f["pointwise_speed"].get<double>(), f["line_speed"].get<double>());
+  EXPECT_NEAR(f["line_length"].get<double>(), 0.1 * f["line_speed"].get<double>(), 0.02);
+  EXPECT_FALSE(f["target_reached"].get<bool>());
+  EXPECT_TRUE(f["target_speed"].is_null());
+  EXPECT_GT(f["probe_covered"].get<double>(), 0.9);
+  const CliRun near = run_cli({"srm", "reach", m, "--target", "1,0,-1.045953", "--json"});
+  ASSERT_EQ(near.exit_code, 0) << describe(near);
+  EXPECT_TRUE(json::parse(near.out)["target_reached"].get<bool>());
+  const CliRun text = run_cli({"srm", "reach", m});
+  ASSERT_EQ(text.exit_code, 0) << describe(text);
+  EXPECT_NE(text.out.find("line:"), std::string::npos) << text.out;
+  for (const std::vector<std::string>& args : std::vector<std::vector<std::string>>{
+           {"srm", "reach", m, "--pitch", "95"},
+           {"srm", "reach", m, "--cover", "1.5"},
+           {"srm", "reach", m, "--cell", "0"},
+           {"srm", "reach", m, "--line-time", "-1"},
+           {"srm", "reach", m, "--style", "lob"},
+           {"srm", "reach", m, "--target", "1,2"},
+           {"srm", "reach", m, "--probe", (d / "missing.srm").string()},
+           {"srm", "reach", (d / "missing.srm").string()}}) {
+    const CliRun r = run_cli(args);
+    EXPECT_EQ(r.exit_code, 2) << args.back() << "\n" << describe(r);
+  }
+  fs::remove_all(d);
+}
+
 // One real plan and simulation for the tests below (a 100,000-sample map, cached).
 class CliPlan : public ::testing::Test {
  protected:

@@ -75,6 +75,10 @@ struct ThrowRequest {
   double d = 0.02;       // eq (9) distance to the nearest SRM sample [m]
   IkOptions ik;
   int max_candidates = 2000;  // L_d(0) draws before giving up
+  // Executable method, when nothing is found and there is no clock: add the line's reach
+  // bound over the whole map to `why` (line_reach_bound.hpp; a few tenths of a second
+  // on a 100k map). Not a JSON field: sweeps turn it off (it would dominate their rows).
+  bool explain_bound = true;
   // Candidate i draws L_d(0) uniformly from SampleRng(seed, i) among the SRM samples
   // whose nominal line satisfies the style's region.
   std::uint64_t seed = 1;
