@@ -171,11 +171,7 @@ void BM_LineReachBound(benchmark::State& state) {
   const auto& map = map_1m();
   static const std::vector<float> capability =
       srm_velocity_capability(hubo().model, map, release_direction(), hubo().limits, kThreads);
-  static const std::vector<Vec3> p_W = [&] {
-    std::vector<Vec3> p(map.size());
-    for (std::size_t k = 0; k < map.size(); ++k) p[k] = map.point(k).cast<double>();  // Torso = world
-    return p;
-  }();
+  static const std::vector<Vec3> p_W = srm_hand_points_W(hubo().model, map);
   LineReachOptions o;
   o.cell = 1e-3 * static_cast<double>(state.range(0));
   LineReachBound b;

@@ -16,7 +16,6 @@
 #include "commands.hpp"
 #include "throwmap/actuator_limits.hpp"
 #include "throwmap/error.hpp"
-#include "throwmap/kinematics.hpp"
 #include "throwmap/line_reach_bound.hpp"
 #include "throwmap/release_velocity.hpp"
 #include "throwmap/velocity_capability.hpp"
@@ -296,102 +295,111 @@ void run_export(const GlobalOptions& global, const ExportArgs& a) {
   }
 }
 
+// srm reach's flags, parsed and checked.
+struct ReachSetup {
+  double pitch = 0, yaw = 0;  // [deg]
+  Vec3 d_W = Vec3::UnitX();
+  LineReachOptions options;
+  double height = 0, gravity = 0;
+  ThrowStyle style = ThrowStyle::kFree;
+  std::optional<Vec3> p_WT;
+};
+
+ReachSetup parse_reach(const ReachArgs& a) {
+  constexpr double kDeg = M_PI / 180.0;
+  ReachSetup s;
+  s.pitch = parse_double("--pitch", a.pitch);
+  s.yaw = parse_double("--yaw", a.yaw);
+  if (!(s.pitch >= 0 && s.pitch <= 90)) throw InputError("--pitch", "must be within 0..90 degrees");
+  s.d_W = Vec3(std::cos(s.pitch * kDeg) * std::cos(s.yaw * kDeg), std::cos(s.pitch * kDeg) * std::sin(s.yaw * kDeg),
+               std::sin(s.pitch * kDeg));
+  s.options.line_time = parse_double("--line-time", a.line_time);
+  s.options.cell = parse_double("--cell", a.cell);
+  const double cover = parse_double("--cover", a.cover);
+  if (!(cover >= 0 && cover <= 10 && cover == std::floor(cover))) throw InputError("--cover", "must be a whole number 0..10");
+  s.options.cover_cells = static_cast<int>(cover);
+  s.height = parse_double("--height", a.height);
+  s.gravity = parse_double("--gravity", a.gravity);
+  if (!(s.gravity > 0)) throw InputError("--gravity", "must be > 0");
+  try {
+    s.style = throw_style_from_string(a.style);
+  } catch (const InputError& e) {
+    rethrow_as_flag(e);
+  }
+  if (!a.target.empty()) s.p_WT = parse_vec3("--target", a.target);
+  return s;
+}
+
+// The target's speed need from a release point, of the style (line_reach_bound.hpp).
+// The style judges a release point by the shoulder: where chain joints above it (a torso
+// yaw) move it, a point alone does not fix it.
+ReleaseSpeedNeeded reach_need(const ReachSetup& s, const Model& model, const SparseReachableMap& map) {
+  const SrmBinding binding = bind_srm(model, map.header);
+  const ArmFrame arm = arm_frame(model, binding.chain, binding.q_template);
+  if (s.style != ThrowStyle::kFree && arm.moves_with_chain)
+    throw InputError("--style", "needs a map whose chain does not move the shoulder (use free)");
+  if (!s.p_WT) return {};
+  ReleaseRequest to_target;
+  to_target.p_WT = *s.p_WT;
+  to_target.pitch = s.pitch * M_PI / 180.0;
+  to_target.gravity = s.gravity;
+  return release_speed_needed(to_target, s.style, &arm);
+}
+
+// Of a second map of the same chain (another seed): the fraction of its samples at the
+// line speed inside the first map's cover, the bound's premise.
+double probe_cover(const GlobalOptions& global, const ReachArgs& a, const ReachSetup& s, const Model& model,
+                   const SparseReachableMap& map, const std::vector<Vec3>& p_W, const std::vector<float>& capability,
+                   double v, std::size_t& probe_samples) {
+  const SparseReachableMap probe = load_srm(a.probe);
+  if (probe.header.chain_base != map.header.chain_base || probe.header.chain_tip != map.header.chain_tip)
+    throw InputError("--probe", "must be a map of the same chain as the file");
+  probe_samples = probe.size();
+  const std::vector<float> probe_c =
+      srm_velocity_capability(model, probe, s.d_W, default_actuator_limits(model), global.threads, a.extra);
+  return cover_fraction(p_W, capability, srm_hand_points_W(model, probe), probe_c, v, s.options);
+}
+
 // The fastest line the map can hold along a launch direction (line_reach_bound.hpp),
 // next to the pointwise capability, and the farthest floor target each allows.
 void run_reach(const GlobalOptions& global, const ReachArgs& a) {
-  constexpr double kDeg = M_PI / 180.0;
-  const double pitch = parse_double("--pitch", a.pitch), yaw = parse_double("--yaw", a.yaw);
-  if (!(pitch >= 0 && pitch <= 90)) throw InputError("--pitch", "must be within 0..90 degrees");
-  LineReachOptions o;
-  o.line_time = parse_double("--line-time", a.line_time);
-  o.cell = parse_double("--cell", a.cell);
-  const double cover = parse_double("--cover", a.cover);
-  if (!(cover >= 0 && cover <= 10 && cover == std::floor(cover))) throw InputError("--cover", "must be a whole number 0..10");
-  o.cover_cells = static_cast<int>(cover);
-  const double height = parse_double("--height", a.height), gravity = parse_double("--gravity", a.gravity);
-  if (!(gravity > 0)) throw InputError("--gravity", "must be > 0");
+  const ReachSetup s = parse_reach(a);
   const Model model = load_selected_model(global);
   const SparseReachableMap map = load_srm(a.file);
-  const Vec3 d_W(std::cos(pitch * kDeg) * std::cos(yaw * kDeg), std::cos(pitch * kDeg) * std::sin(yaw * kDeg),
-                 std::sin(pitch * kDeg));
   std::vector<float> capability;
   try {
-    capability = srm_velocity_capability(model, map, d_W, default_actuator_limits(model), global.threads, a.extra);
+    capability = srm_velocity_capability(model, map, s.d_W, default_actuator_limits(model), global.threads, a.extra);
   } catch (const InputError& e) {
     rethrow_as_flag(e);
   }
-  // Hand points in the world: the chain's base pose does not depend on its own joints.
-  auto hand_points = [&](const SparseReachableMap& m) {
-    const SrmBinding binding = bind_srm(model, m.header);
-    KinematicsData kin(model);
-    forward_kinematics(model, binding.q_template, kin);
-    const Iso3 X_WB = kin.X_WL[static_cast<std::size_t>(binding.chain.base_link)];
-    std::vector<Vec3> p(m.size());
-    for (std::size_t k = 0; k < m.size(); ++k) p[k] = X_WB * m.point(k).cast<double>();
-    return p;
-  };
-  const std::vector<Vec3> p_W = hand_points(map);
-  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
-  for (const Vec3& p : p_W) {
-    lo = lo.cwiseMin(p);
-    hi = hi.cwiseMax(p);
-  }
-  // With a target: the yaw follows it from each release point's own speed need.
-  ReleaseSpeedNeeded need;
-  Vec3 p_WT = Vec3::Zero();
-  ThrowStyle style = ThrowStyle::kFree;
-  try {
-    style = throw_style_from_string(a.style);
-  } catch (const InputError& e) {
-    rethrow_as_flag(e);
-  }
-  // The style judges a release point by the shoulder: where chain joints above it (a
-  // torso yaw) move it, a point alone does not fix it.
-  const SrmBinding binding = bind_srm(model, map.header);
-  const ArmFrame arm = arm_frame(model, binding.chain, binding.q_template);
-  if (style != ThrowStyle::kFree && arm.moves_with_chain)
-    throw InputError("--style", "needs a map whose chain does not move the shoulder (use free)");
-  if (!a.target.empty()) {
-    p_WT = parse_vec3("--target", a.target);
-    need = [&](const Vec3& p) {
-      ReleaseRequest rr;
-      rr.p_WT = p_WT;
-      rr.p_WR = p;
-      rr.pitch = pitch * kDeg;
-      rr.gravity = gravity;
-      const ReleaseVelocity v = solve_release_velocity(rr);
-      if (!v.ok() || !matches_style(style, arm, p, v.V_W)) return std::numeric_limits<double>::infinity();
-      return v.speed;
-    };
-  }
+  const std::vector<Vec3> p_W = srm_hand_points_W(model, map);
+  const ReleaseSpeedNeeded need = reach_need(s, model, map);
   LineReachBound b;
   try {
-    b = line_reach_bound(p_W, capability, d_W, o, need);
+    b = line_reach_bound(p_W, capability, s.d_W, s.options, need);
   } catch (const InputError& e) {
     rethrow_as_flag(e);
   }
-  // The premise checked against another map of the same chain (another seed).
-  std::optional<double> covered;
   std::size_t probe_samples = 0;
-  if (!a.probe.empty()) {
-    const SparseReachableMap probe = load_srm(a.probe);
-    if (probe.header.chain_base != map.header.chain_base || probe.header.chain_tip != map.header.chain_tip)
-      throw InputError("--probe", "must be a map of the same chain as the file");
-    probe_samples = probe.size();
-    const std::vector<float> probe_c =
-        srm_velocity_capability(model, probe, d_W, default_actuator_limits(model), global.threads, a.extra);
-    covered = cover_fraction(p_W, capability, hand_points(probe), probe_c, b.line_speed, o);
-  }
-  const double range_point = ballistic_range(b.pointwise_speed, pitch * kDeg, -height, gravity);
-  const double range_line = ballistic_range(b.line_speed, pitch * kDeg, -height, gravity);
+  const bool probed = !a.probe.empty();
+  const double covered =
+      probed ? probe_cover(global, a, s, model, map, p_W, capability, b.line_speed, probe_samples) : 1.0;
+  const double pitch_rad = s.pitch * M_PI / 180.0;
+  const double range_point = ballistic_range(b.pointwise_speed, pitch_rad, -s.height, s.gravity);
+  const double range_line = ballistic_range(b.line_speed, pitch_rad, -s.height, s.gravity);
   if (a.json) {
-    json j = {{"direction", {d_W.x(), d_W.y(), d_W.z()}},
-              {"pitch_deg", pitch},
-              {"yaw_deg", yaw},
+    Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+    for (const Vec3& p : p_W) {
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
+    json j = {{"direction", {s.d_W.x(), s.d_W.y(), s.d_W.z()}},
+              {"pitch_deg", s.pitch},
+              {"yaw_deg", s.yaw},
               {"extra_joints", a.extra},
-              {"line_time", o.line_time},
-              {"cell", o.cell},
-              {"cover_cells", o.cover_cells},
+              {"line_time", s.options.line_time},
+              {"cell", s.options.cell},
+              {"cover_cells", s.options.cover_cells},
               {"samples", map.size()},
               {"hand_min", {lo.x(), lo.y(), lo.z()}},
               {"hand_max", {hi.x(), hi.y(), hi.z()}},
@@ -399,15 +407,15 @@ void run_reach(const GlobalOptions& global, const ReachArgs& a) {
               {"line_speed", b.line_speed},
               {"line_length", b.line_length},
               {"samples_at_line_speed", b.samples_at_line_speed},
-              {"release_height", height},
+              {"release_height", s.height},
               {"range_pointwise", range_point},
               {"range_line", range_line}};
-    if (covered) {
+    if (probed) {
       j["probe_samples"] = probe_samples;
-      j["probe_covered"] = *covered;
+      j["probe_covered"] = covered;
     }
-    if (need) {
-      j["target"] = {p_WT.x(), p_WT.y(), p_WT.z()};
+    if (s.p_WT) {
+      j["target"] = {s.p_WT->x(), s.p_WT->y(), s.p_WT->z()};
       j["target_reached"] = b.target_speed.has_value();
       j["target_speed"] = b.target_speed ? json(*b.target_speed) : json(nullptr);
     }
@@ -415,15 +423,15 @@ void run_reach(const GlobalOptions& global, const ReachArgs& a) {
     return;
   }
   std::ostringstream out;
-  out << "direction:  pitch " << pitch << " deg, yaw " << yaw << " deg; " << map.size() << " samples\n"
+  out << "direction:  pitch " << s.pitch << " deg, yaw " << s.yaw << " deg; " << map.size() << " samples\n"
       << "pointwise:  " << b.pointwise_speed << " m/s (farthest target " << range_point << " m from a release "
-      << height << " m above it)\n"
-      << "line:       " << b.line_speed << " m/s held for " << o.line_time << " s (a " << b.line_length
+      << s.height << " m above it)\n"
+      << "line:       " << b.line_speed << " m/s held for " << s.options.line_time << " s (a " << b.line_length
       << " m segment; " << b.samples_at_line_speed << " samples that fast; farthest target " << range_line << " m)\n";
-  if (covered)
-    out << "premise:    " << 100.0 * *covered << " % of the probe map's samples that reach " << b.line_speed
+  if (probed)
+    out << "premise:    " << 100.0 * covered << " % of the probe map's samples that reach " << b.line_speed
         << " m/s lie in the cover\n";
-  if (need)
+  if (s.p_WT)
     out << "target:     " << (b.target_speed ? "a line at " + std::to_string(*b.target_speed).substr(0, 5) +
                                                    " m/s passes a release point that reaches it"
                                              : std::string("no line the map holds toward it passes a release point that "

@@ -661,21 +661,12 @@ std::string ThrowPlanner::Impl::line_bound_statement(const ThrowRequest& r) cons
   const ReleaseVelocity nominal = solve_release_velocity(rr);
   if (!nominal.ok()) return "";
   const std::vector<float> capability = srm_velocity_capability(model, map, nominal.V_W, limits, 1);
-  std::vector<Vec3> p_W(map.size());
-  for (std::size_t k = 0; k < map.size(); ++k) p_W[k] = X_WB * map.point(k).cast<double>();
   LineReachOptions o;
   o.line_time = r.t_e;
   // A release point counts where the style allows it (with a torso yaw in the chain the
   // shoulder moves with the pose, which a point alone does not fix: then any point).
-  const ReleaseSpeedNeeded need = [&](const Vec3& p) {
-    ReleaseRequest here = rr;
-    here.p_WR = p;
-    const ReleaseVelocity v = solve_release_velocity(here);
-    if (!v.ok() || (!arm.moves_with_chain && !matches_style(r.style, arm, p, v.V_W)))
-      return std::numeric_limits<double>::infinity();
-    return v.speed;
-  };
-  const LineReachBound b = line_reach_bound(p_W, capability, nominal.V_W, o, need);
+  const LineReachBound b = line_reach_bound(srm_hand_points_W(model, map), capability, nominal.V_W, o,
+                                            release_speed_needed(rr, r.style, arm.moves_with_chain ? nullptr : &arm));
   const std::string fastest = std::to_string(b.line_speed).substr(0, 4) + " m/s";
   if (!b.target_speed)
     return "no straight line the map holds toward the target within the joint speed limits passes a release point "

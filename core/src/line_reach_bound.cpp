@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "throwmap/error.hpp"
+#include "throwmap/kinematics.hpp"
 
 namespace throwmap {
 
@@ -153,6 +154,28 @@ void check_input(const std::vector<Vec3>& p_W, const std::vector<float>& capabil
 }
 
 }  // namespace
+
+ReleaseSpeedNeeded release_speed_needed(const ReleaseRequest& to_target, ThrowStyle style, const ArmFrame* arm) {
+  std::optional<ArmFrame> frame;
+  if (arm) frame = *arm;
+  return [to_target, style, frame](const Vec3& p) {
+    ReleaseRequest here = to_target;
+    here.p_WR = p;
+    const ReleaseVelocity v = solve_release_velocity(here);
+    if (!v.ok() || (frame && !matches_style(style, *frame, p, v.V_W))) return std::numeric_limits<double>::infinity();
+    return v.speed;
+  };
+}
+
+std::vector<Vec3> srm_hand_points_W(const Model& model, const SparseReachableMap& map) {
+  const SrmBinding binding = bind_srm(model, map.header);
+  KinematicsData kin(model);
+  forward_kinematics(model, binding.q_template, kin);
+  const Iso3 X_WB = kin.X_WL[static_cast<std::size_t>(binding.chain.base_link)];
+  std::vector<Vec3> p_W(map.size());
+  for (std::size_t k = 0; k < map.size(); ++k) p_W[k] = X_WB * map.point(k).cast<double>();
+  return p_W;
+}
 
 double cover_fraction(const std::vector<Vec3>& p_W, const std::vector<float>& capability,
                       const std::vector<Vec3>& probe_p_W, const std::vector<float>& probe_capability, double v,

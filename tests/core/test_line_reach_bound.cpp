@@ -8,6 +8,7 @@
 #include "test_support.hpp"
 #include "throwmap/actuator_limits.hpp"
 #include "throwmap/allowed_collision_matrix.hpp"
+#include "throwmap/chain.hpp"
 #include "throwmap/collision_world.hpp"
 #include "throwmap/error.hpp"
 #include "throwmap/velocity_capability.hpp"
@@ -154,6 +155,24 @@ TEST(LineReachBound, BadInputNamesTheField) {
   EXPECT_EQ(field(p, c, Vec3::UnitX(), o), "tolerance");
 }
 
+TEST(LineReachBound, TheReleaseSpeedNeededIsTheBallisticOneWhereTheStyleAllowsIt) {
+  const Model& model = test::hubo();
+  ReleaseRequest to_target;
+  to_target.p_WT = Vec3(3.0, 0.0, -1.045953);
+  // Free style: exactly solve_release_velocity's speed from that point.
+  const ReleaseSpeedNeeded free_need = release_speed_needed(to_target);
+  ReleaseRequest from = to_target;
+  from.p_WR = Vec3(0.2, -0.2, -0.3);
+  EXPECT_DOUBLE_EQ(free_need(from.p_WR), solve_release_velocity(from).speed);
+  // Straight below the target no launch at 45 deg reaches it.
+  EXPECT_TRUE(std::isinf(free_need(Vec3(3.0, 0.0, -2.0))));
+  // Underhand: the hand below the shoulder; above it, no release counts.
+  const ArmFrame arm = arm_frame(model, make_chain(model, "Torso", "rightHandGrasp"), model.home_configuration());
+  const ReleaseSpeedNeeded under = release_speed_needed(to_target, ThrowStyle::kUnderhand, &arm);
+  EXPECT_DOUBLE_EQ(under(from.p_WR), free_need(from.p_WR));
+  EXPECT_TRUE(std::isinf(under(arm.p_WS + Vec3(0.2, 0.0, 0.3))));
+}
+
 TEST(LineReachBound, TheHuboArmCannotHoldThePapersReleaseSpeed) {
   // The shipped Hubo (a missing asset fails here), its right-arm map, the paper's release
   // direction (pitch 45 deg, yaw 4 deg) within the no-load speeds: pointwise the arm
@@ -165,8 +184,9 @@ TEST(LineReachBound, TheHuboArmCannotHoldThePapersReleaseSpeed) {
   const Vec3 d(std::cos(M_PI / 4) * std::cos(4 * M_PI / 180), std::cos(M_PI / 4) * std::sin(4 * M_PI / 180),
                std::sin(M_PI / 4));
   const std::vector<float> c = srm_velocity_capability(model, map, d, default_actuator_limits(model), 2);
-  std::vector<Vec3> p(map.size());
-  for (std::size_t k = 0; k < map.size(); ++k) p[k] = map.point(k).cast<double>();  // Torso = world
+  const std::vector<Vec3> p = srm_hand_points_W(model, map);
+  ASSERT_EQ(p.size(), map.size());
+  EXPECT_LT((p[0] - map.point(0).cast<double>()).norm(), 1e-12);  // Torso, the map's base, is the world
   const LineReachBound b = line_reach_bound(p, c, d);
   EXPECT_GT(b.pointwise_speed, 4.85 / 0.85);
   EXPECT_LT(b.line_speed, 4.85);

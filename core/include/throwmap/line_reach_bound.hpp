@@ -24,6 +24,9 @@
 #include <vector>
 
 #include "throwmap/model.hpp"
+#include "throwmap/release_velocity.hpp"
+#include "throwmap/sparse_reachable_map.hpp"
+#include "throwmap/throw_style.hpp"
 
 namespace throwmap {
 
@@ -55,6 +58,17 @@ struct LineReachBound {
 LineReachBound line_reach_bound(const std::vector<Vec3>& p_W, const std::vector<float>& capability,
                                 const Vec3& d_W, const LineReachOptions& options = {},
                                 const ReleaseSpeedNeeded& speed_needed = {});
+
+// The speed a release at p needs to reach to_target's target (its release point replaced
+// by p; launch mode, pitch and gravity as given), infinite where no launch reaches it or,
+// with an arm frame, where a release at p moving that way is not of `style`.
+ReleaseSpeedNeeded release_speed_needed(const ReleaseRequest& to_target, ThrowStyle style = ThrowStyle::kFree,
+                                        const ArmFrame* arm = nullptr);
+
+// The kept samples' hand points in the world frame (the model root's): the chain's base
+// pose does not depend on the chain's own joints, so one FK of the map's static pose.
+// InputError when the map was not built for this model.
+std::vector<Vec3> srm_hand_points_W(const Model& model, const SparseReachableMap& map);
 
 // The bound's premise, measured: of the probe samples (another map's, drawn with another
 // seed) whose capability is at least v, the fraction whose hand point the cover of
