@@ -109,7 +109,8 @@ std::uint64_t parse_u64(const std::string& flag, const std::string& text) {
       {"chain_base", "--chain-base"}, {"chain_tip", "--chain-tip"}, {"active_joints", "--active"},
       {"static_values", "--static"},  {"samples", "--samples"},     {"p_TE", "--tip-point"},
       {"model", "--model"},           {"cache_dir", "--cache-dir"}, {"axis", "--axis"},
-      {"slice bounds", "--min/--max"}, {"mode", "--mode"},           {"color", "--color"}};
+      {"slice bounds", "--min/--max"}, {"mode", "--mode"},           {"color", "--color"},
+      {"cell", "--cell"},             {"line_time", "--line-time"}, {"cover_cells", "--cover"}};
   const auto it = kFlags.find(e.field());
   if (it == kFlags.end()) throw e;
   throw InputError(it->second, e.rule());

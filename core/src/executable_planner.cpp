@@ -665,8 +665,13 @@ std::string ThrowPlanner::Impl::line_bound_statement(const ThrowRequest& r) cons
   o.line_time = r.t_e;
   // A release point counts where the style allows it (with a torso yaw in the chain the
   // shoulder moves with the pose, which a point alone does not fix: then any point).
-  const LineReachBound b = line_reach_bound(srm_hand_points_W(model, map), capability, nominal.V_W, o,
-                                            release_speed_needed(rr, r.style, arm.moves_with_chain ? nullptr : &arm));
+  LineReachBound b;
+  try {
+    b = line_reach_bound(srm_hand_points_W(model, map), capability, nominal.V_W, o,
+                         release_speed_needed(rr, r.style, arm.moves_with_chain ? nullptr : &arm));
+  } catch (const InputError&) {
+    return "the map is too large for the speed limits' bound at 2 cm (`throwmap srm reach --cell`)";
+  }
   const std::string fastest = std::to_string(b.line_speed).substr(0, 4) + " m/s";
   if (!b.target_speed)
     return "no straight line the map holds toward the target within the joint speed limits passes a release point "

@@ -12,6 +12,10 @@ namespace throwmap {
 
 namespace {
 
+// The cover's largest grid: 40 MB of cells, 4 mm cells over a 0.85 m arm's reach (the
+// line scan's cost grows with the cells too: minutes at this size).
+constexpr double kMaxCells = 1e7;
+
 // A dense grid over the samples' bounding box: per cell, the largest capability of a
 // sample within cover_cells cells in every axis (a box max filter, separable per axis).
 class CoverGrid {
@@ -24,6 +28,11 @@ class CoverGrid {
     }
     const double pad = (o.cover_cells + 1) * o.cell;
     lo_ = lo.array() - pad;
+    double cells = 1.0;
+    for (int a = 0; a < 3; ++a) cells *= std::ceil((hi[a] + pad - lo_[a]) / o.cell) + 1;
+    if (!(cells <= kMaxCells))
+      throw InputError("cell", "too fine for the points' extent: " + std::to_string(static_cast<long long>(std::min(cells, 1e18))) +
+                                   " cells, at most 10000000");
     for (int a = 0; a < 3; ++a) n_[a] = static_cast<int>(std::ceil((hi[a] + pad - lo_[a]) / o.cell)) + 1;
     v_.assign(static_cast<std::size_t>(n_[0]) * n_[1] * n_[2], -1.0f);
     for (std::size_t k = 0; k < p.size(); ++k) {

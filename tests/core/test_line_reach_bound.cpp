@@ -145,6 +145,9 @@ TEST(LineReachBound, BadInputNamesTheField) {
   o.cell = 0;
   EXPECT_EQ(field(p, c, Vec3::UnitX(), o), "cell");
   o = {};
+  o.cell = 1e-5;  // 10^10 cells over 0.1 m: refused, not allocated
+  EXPECT_EQ(field(p, c, Vec3::UnitX(), o), "cell");
+  o = {};
   o.cover_cells = -1;
   EXPECT_EQ(field(p, c, Vec3::UnitX(), o), "cover_cells");
   o = {};
