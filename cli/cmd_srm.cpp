@@ -24,6 +24,7 @@
 #include "throwmap/srm_diagnosis.hpp"
 #include "throwmap/srm_export.hpp"
 #include "throwmap/srm_file.hpp"
+#include "throwmap/throw_planner.hpp"
 #include "throwmap/throw_style.hpp"
 
 namespace throwmap::cli {
@@ -73,6 +74,7 @@ struct ReachArgs {
   std::string target;
   std::string probe;
   std::string style = "free";
+  std::string speed_share = "1";
   bool json = false;
 };
 
@@ -304,7 +306,15 @@ struct ReachSetup {
   double height = 0, gravity = 0;
   ThrowStyle style = ThrowStyle::kFree;
   std::optional<Vec3> p_WT;
+  double speed_share = 1.0;  // of the no-load speeds a line may use
 };
+
+// The no-load speeds the bound allows: the model's, scaled by --speed-share.
+ActuatorLimits reach_limits(const Model& model, const ReachSetup& s) {
+  ActuatorLimits limits = default_actuator_limits(model);
+  limits.max_velocity *= s.speed_share;
+  return limits;
+}
 
 ReachSetup parse_reach(const ReachArgs& a) {
   constexpr double kDeg = M_PI / 180.0;
@@ -328,6 +338,8 @@ ReachSetup parse_reach(const ReachArgs& a) {
     rethrow_as_flag(e);
   }
   if (!a.target.empty()) s.p_WT = parse_vec3("--target", a.target);
+  s.speed_share = parse_double("--speed-share", a.speed_share);
+  if (!(s.speed_share > 0 && s.speed_share <= 1)) throw InputError("--speed-share", "must be within (0, 1]");
   return s;
 }
 
@@ -357,7 +369,7 @@ double probe_cover(const GlobalOptions& global, const ReachArgs& a, const ReachS
     throw InputError("--probe", "must be a map of the same chain as the file");
   probe_samples = probe.size();
   const std::vector<float> probe_c =
-      srm_velocity_capability(model, probe, s.d_W, default_actuator_limits(model), global.threads, a.extra);
+      srm_velocity_capability(model, probe, s.d_W, reach_limits(model, s), global.threads, a.extra);
   return cover_fraction(p_W, capability, srm_hand_points_W(model, probe), probe_c, v, s.options);
 }
 
@@ -369,7 +381,7 @@ void run_reach(const GlobalOptions& global, const ReachArgs& a) {
   const SparseReachableMap map = load_srm(a.file);
   std::vector<float> capability;
   try {
-    capability = srm_velocity_capability(model, map, s.d_W, default_actuator_limits(model), global.threads, a.extra);
+    capability = srm_velocity_capability(model, map, s.d_W, reach_limits(model, s), global.threads, a.extra);
   } catch (const InputError& e) {
     rethrow_as_flag(e);
   }
@@ -399,6 +411,7 @@ void run_reach(const GlobalOptions& global, const ReachArgs& a) {
               {"yaw_deg", s.yaw},
               {"extra_joints", a.extra},
               {"line_time", s.options.line_time},
+              {"speed_share", s.speed_share},
               {"cell", s.options.cell},
               {"cover_cells", s.options.cover_cells},
               {"samples", map.size()},
@@ -517,6 +530,10 @@ void register_srm_commands(CLI::App& app, GlobalOptions& global) {
   reach->add_option("--probe", r->probe,
                     "Another map of the same chain (another seed): report the fraction of its samples at the line "
                     "speed that the cover contains (the bound's premise)");
+  reach->add_option("--speed-share", r->speed_share,
+                    "Share of the no-load speeds a line may use, (0, 1]; the executable planner's lines use " +
+                        std::to_string(kExecutableLineSpeedShare).substr(0, 4))
+      ->capture_default_str();
   reach->add_flag("--json", r->json, "Print JSON");
   reach->callback([&global, r] { run_reach(global, *r); });
 

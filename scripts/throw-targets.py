@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Random floor targets, planned and simulated by both methods (issue 12's table).
 
-    scripts/throw-targets.py [--n 100] [--seed 1] [--samples 100000] [--budget-ms 100]
+    scripts/throw-targets.py [--n 100] [--seed 1] [--samples 100000] [--budget-ms 100] [--max-candidates K]
                              [--root LINK --chain-base LINK]   # e.g. Hip, Hip: the torso yaw in the chain
 
 For target i, x ~ U(1.5, 4) m ahead and y ~ U(-1.5, 1.5) m aside on the Hubo's floor (the
@@ -42,10 +42,10 @@ def p90(xs):
     return xs[min(len(xs) - 1, int(round(0.9 * (len(xs) - 1))))] if xs else float("nan")
 
 
-def line_bound_reaches(a, glob, map_path, request):
+def line_bound_reaches(a, glob, map_path, request, speed_share=1.0):
     """Whether some line the map holds toward the target within the joint speed limits
-    passes a release point from which its speed reaches the target (`srm reach --target`,
-    the yaw aimed from the request's release point)."""
+    (scaled by speed_share) passes a release point from which its speed reaches the target
+    (`srm reach --target`, the yaw aimed from the request's release point)."""
     p, t = request["release_point"], request["target"]
     # The request's style judges the release point by the shoulder, which a torso yaw in
     # the chain moves: then any release point counts.
@@ -53,7 +53,8 @@ def line_bound_reaches(a, glob, map_path, request):
     yaw = math.degrees(math.atan2(t[1] - p[1], t[0] - p[0]))
     rc, out, err = run([a.bin, *glob, "srm", "reach", map_path, f"--pitch={request['pitch_deg']}", f"--yaw={yaw}",
                         f"--line-time={request['t_e']}", f"--gravity={request['gravity']}",
-                        f"--target={t[0]},{t[1]},{t[2]}", f"--style={style}", "--json"])
+                        f"--target={t[0]},{t[1]},{t[2]}", f"--style={style}", f"--speed-share={speed_share}",
+                        "--json"])
     if rc != 0:
         sys.exit(f"throw-targets: srm reach failed ({rc}): {err}")
     return json.loads(out)["target_reached"]
@@ -65,6 +66,8 @@ def main():
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--samples", type=int, default=100000, help="SRM samples of the right-arm map")
     ap.add_argument("--budget-ms", type=float, default=100.0)
+    ap.add_argument("--max-candidates", type=int, default=0,
+                    help="the executable method's max_candidates (default: the request's own)")
     ap.add_argument("--root", default="", help="hold the robot at this link (throwmap --root), e.g. Hip")
     ap.add_argument("--chain-base", default="", help="the planned chain's base link (plan --chain-base), e.g. Hip")
     ap.add_argument("--bin", default=os.path.join(os.path.dirname(__file__), "..", "build", "cli", "throwmap"))
@@ -78,6 +81,8 @@ def main():
         return
     if a.n < 1:
         sys.exit("throw-targets: --n must be >= 1")
+    if a.max_candidates < 0:
+        sys.exit("throw-targets: --max-candidates must be >= 0")
     glob = ["--root", a.root] if a.root else []
     chain = ["--chain-base", a.chain_base] if a.chain_base else []
     rng = random.Random(a.seed)
@@ -93,6 +98,8 @@ def main():
             line_capable = None
             for method in ("paper", "executable"):
                 req = {"method": method, "target": [x, y, FLOOR + BALL_RADIUS], "budget_ms": a.budget_ms}
+                if method == "executable" and a.max_candidates > 0:
+                    req["max_candidates"] = a.max_candidates
                 if method == "paper":
                     req.update({"entry": "step", "retarget": False})
                 plan_path = os.path.join(tmp, "plan.json")
@@ -103,11 +110,15 @@ def main():
                 plan = json.load(open(plan_path))
                 if line_capable is None:
                     line_capable = line_bound_reaches(a, glob, map_path, plan["request"])
+                    # The same bound within the share of the speeds the executable lines use.
+                    share = plan["capability"]["line_speed_share"]
+                    share_capable = line_capable and line_bound_reaches(a, glob, map_path, plan["request"], share)
                 row = {"i": i, "x": x, "y": y, "method": method, "status": plan["status"],
                        "executable": bool(plan.get("feasible", False)), "plan_ms": plan["plan_ms"],
                        "speed": plan["release"]["speed"],
                        "capability_reached": plan.get("capability", {}).get("reached", 0) > 0,
-                       "line_bound_reached": line_capable, "landing_error": None}
+                       "line_bound_reached": line_capable, "line_bound_share_reached": share_capable,
+                       "landing_error": None}
                 if plan["status"] == "ok":
                     sim_path = os.path.join(tmp, "sim.json")
                     rc, out, err = run([a.bin, *glob, "simulate", "--plan", plan_path, "--out", sim_path])
@@ -124,14 +135,15 @@ def main():
     if a.json:
         return
     print_table(rows, f"{a.n} targets, seed {a.seed}, x in [1.5, 4] m, y in [-1.5, 1.5] m, {a.samples}-sample map, "
-                      f"budget {a.budget_ms} ms")
+                      f"budget {a.budget_ms} ms" + (f", max_candidates {a.max_candidates}" if a.max_candidates else ""))
 
 
 def print_table(rows, title):
     print(title + "\n")
     print("| method | with a trajectory | executable | capability reached (pointwise) | line bound reached "
-          "(executable of those) | median landing error [m] | p90 [m] | median plan [ms] |")
-    print("|---|---|---|---|---|---|---|---|")
+          "(executable of those) | line bound at the lines' speed share (executable of those) | "
+          "median landing error [m] | p90 [m] | median plan [ms] |")
+    print("|---|---|---|---|---|---|---|---|---|")
     for method in ("paper", "executable"):
         r = [x for x in rows if x["method"] == method]
         errs = [x["landing_error"] for x in r if x["landing_error"] is not None]
@@ -140,9 +152,13 @@ def print_table(rows, title):
         cap = sum(x["capability_reached"] for x in r) if method == "executable" else None
         line = [x for x in r if x["line_bound_reached"]]
         line_ex = sum(x["executable"] for x in line)
+        # Rows saved before the share column existed: "-".
+        share = [x for x in r if x.get("line_bound_share_reached")]
+        share_col = f"{len(share)} ({sum(x['executable'] for x in share)})" \
+            if all("line_bound_share_reached" in x for x in r) else "-"
         med = statistics.median(errs) if errs else float("nan")
         print(f"| {method} | {sum(x['status'] == 'ok' for x in r)} | {len(ex)} | {cap if cap is not None else '-'} | "
-              f"{len(line)} ({line_ex}) | "
+              f"{len(line)} ({line_ex}) | {share_col} | "
               f"{med:.3f} (executable only: {statistics.median(ex_errs) if ex_errs else float('nan'):.3f}) | {p90(errs):.3f} | "
               f"{statistics.median(x['plan_ms'] for x in r):.1f} |")
 

@@ -30,8 +30,8 @@ namespace throwmap {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-// The line itself keeps 15 % of every no-load speed for the servo to correct its lag.
-constexpr double kLineSpeedShare = 0.85;
+// The line keeps 15 % of every no-load speed for the servo (throw_planner.hpp).
+constexpr double kLineSpeedShare = kExecutableLineSpeedShare;
 // The line's own pose moves the hand at |V_e| within kLineSpeedShare of the no-load
 // speeds only if its capability is at least |V_e| / kLineSpeedShare: exact as a necessary
 // condition at the sample (which lies on the line), so nothing executable is pruned.
@@ -56,9 +56,13 @@ constexpr double kLineJerkWeight = 0.1;
 // Headroom the phases around the line leave to the position servo, which must correct
 // its own tracking error on top of the planned motion (a PD without feedforward lags
 // any acceleration, and the arm's coupling torques act on every joint): entry and stop
-// ramps are sized for half the peak torques, the setup move for a third of the torque
-// headroom over gravity and 70 % of the no-load speeds. The setup is not time-critical.
-constexpr double kRampTorqueShare = 0.5;
+// ramps are sized for 85 % of the peak torques (the line itself may use all of them),
+// the setup move for a third of the torque headroom over gravity and 70 % of the
+// no-load speeds. The setup is not time-critical. Ramps at half the peak torques (until
+// 2026-12-22) are too long to fit between the line and the joint limits; at 85 %, 100
+// random targets gave 17 executable throws against 9, all simulated within 1.6 cm of
+// their targets with no torque event (BENCHMARKS.md, "ramps at 85 %").
+constexpr double kRampTorqueShare = 0.85;
 constexpr double kSetupTorqueShare = 0.33;
 constexpr double kSetupSpeedShare = 0.7;
 std::size_t uz(int i) { return static_cast<std::size_t>(i); }
@@ -629,7 +633,7 @@ void ThrowPlanner::Impl::plan_executable(ThrowPlan& out, int N, Clock::time_poin
                 " m/s), but no line from them holds it for t_e within the limits; most candidates were rejected for " +
                 std::string(to_string(static_cast<RejectReason>(worst)));
       if (out.best_line_ratio > 0.0)
-        out.why += "; the best optimised line (with its entry and stop) asks " +
+        out.why += "; the best optimised line asks " +
                    std::to_string(out.best_line_ratio).substr(0, 4) + "x the limits' shares";
       // The line's reach bound (line_reach_bound.hpp) over the whole map, about a second
       // for 100k samples: only where the budget allows it.
@@ -665,10 +669,11 @@ std::string ThrowPlanner::Impl::line_bound_statement(const ThrowRequest& r) cons
   o.line_time = r.t_e;
   // A release point counts where the style allows it (with a torso yaw in the chain the
   // shoulder moves with the pose, which a point alone does not fix: then any point).
+  const std::vector<Vec3> p_W = srm_hand_points_W(model, map);
+  const ReleaseSpeedNeeded need = release_speed_needed(rr, r.style, arm.moves_with_chain ? nullptr : &arm);
   LineReachBound b;
   try {
-    b = line_reach_bound(srm_hand_points_W(model, map), capability, nominal.V_W, o,
-                         release_speed_needed(rr, r.style, arm.moves_with_chain ? nullptr : &arm));
+    b = line_reach_bound(p_W, capability, nominal.V_W, o, need);
   } catch (const InputError&) {
     return "the map is too large for the speed limits' bound at 2 cm (`throwmap srm reach --cell`)";
   }
@@ -677,8 +682,19 @@ std::string ThrowPlanner::Impl::line_bound_statement(const ThrowRequest& r) cons
     return "no straight line the map holds toward the target within the joint speed limits passes a release point "
            "of the " + std::string(to_string(r.style)) + " style that reaches it (the fastest held for t_e: " + fastest +
            "; `throwmap srm reach`): out of reach";
-  return "within the joint speed limits alone a line of " + std::to_string(*b.target_speed).substr(0, 4) +
-         " m/s could reach it (the fastest held for t_e: " + fastest + "), so torques, the body or the entry and stop decide";
+  std::string statement = "within the joint speed limits alone a line of " +
+                          std::to_string(*b.target_speed).substr(0, 4) + " m/s could reach it (the fastest held for t_e: " +
+                          fastest + ")";
+  // The same bound at the share of the speeds this method's lines use: the capability LP
+  // is linear in the speed limits, so every sample's capability scales by the share.
+  std::vector<float> shared = capability;
+  for (float& c : shared) c *= static_cast<float>(kLineSpeedShare);
+  const LineReachBound at_share = line_reach_bound(p_W, shared, nominal.V_W, o, need);  // the same grid: no throw
+  const std::string share = std::to_string(static_cast<int>(std::lround(100 * kLineSpeedShare))) + " %";
+  if (!at_share.target_speed)
+    return statement + ", but not within the " + share + " of them this method's lines use (`srm reach --speed-share`)";
+  return statement + ", and within the " + share + " of them this method's lines use one of " +
+         std::to_string(*at_share.target_speed).substr(0, 4) + " m/s, so torques, the body or the entry and stop decide";
 }
 
 }  // namespace throwmap

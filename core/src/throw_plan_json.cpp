@@ -250,7 +250,11 @@ json to_json(const ThrowPlan& p, const Model& model) {
               {"plan_ms", std::round(p.plan_seconds * 1e6) / 1e3},  // whole microseconds: round trips exactly
               {"stopped_by", p.stopped_by},
               {"why", p.why},
-              {"capability", {{"best_speed", p.capability_best}, {"tried", p.capability_tried}, {"reached", p.capability_reached}}},
+              {"capability",
+               {{"best_speed", p.capability_best},
+                {"tried", p.capability_tried},
+                {"reached", p.capability_reached},
+                {"line_speed_share", kExecutableLineSpeedShare}}},
               {"lines_optimised", p.lines_optimised},
               {"best_line_ratio", p.best_line_ratio},
               {"joints", p.joint_names},

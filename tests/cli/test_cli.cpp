@@ -265,6 +265,15 @@ TEST(CliOutput, SrmReachBoundsTheLineAndRefusesBadFlags) {
   const CliRun near = run_cli({"srm", "reach", m, "--target", "1,0,-1.045953", "--json"});
   ASSERT_EQ(near.exit_code, 0) << describe(near);
   EXPECT_TRUE(json::parse(near.out)["target_reached"].get<bool>());
+  // The capability LP is linear in the speed limits: at half of them every sample's
+  // capability halves, and a line must then be slower.
+  const CliRun half = run_cli({"srm", "reach", m, "--target", "3,0,-1.045953", "--speed-share", "0.5", "--json"});
+  ASSERT_EQ(half.exit_code, 0) << describe(half);
+  const json h = json::parse(half.out);
+  EXPECT_DOUBLE_EQ(h["speed_share"].get<double>(), 0.5);
+  EXPECT_NEAR(h["pointwise_speed"].get<double>(), 0.5 * f["pointwise_speed"].get<double>(),
+              1e-4 * f["pointwise_speed"].get<double>());
+  EXPECT_LT(h["line_speed"].get<double>(), f["line_speed"].get<double>());
   const CliRun text = run_cli({"srm", "reach", m});
   ASSERT_EQ(text.exit_code, 0) << describe(text);
   EXPECT_NE(text.out.find("line:"), std::string::npos) << text.out;
@@ -278,6 +287,9 @@ TEST(CliOutput, SrmReachBoundsTheLineAndRefusesBadFlags) {
            {"srm", "reach", m, "--line-time", "-1"},
            {"srm", "reach", m, "--style", "lob"},
            {"srm", "reach", m, "--target", "1,2"},
+           {"srm", "reach", m, "--speed-share", "0"},
+           {"srm", "reach", m, "--speed-share", "1.5"},
+           {"srm", "reach", m, "--speed-share", "nan"},
            {"srm", "reach", m, "--probe", (d / "missing.srm").string()},
            {"srm", "reach", (d / "missing.srm").string()}}) {
     const CliRun r = run_cli(args);

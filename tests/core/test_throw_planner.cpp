@@ -302,7 +302,8 @@ TEST(ThrowPlanner, TorsoYawInTheChainLands) {
 TEST(ThrowPlanner, NothingFoundSaysWhetherTheSpeedLimitsAloneRuleTheTargetOut) {
   NEED_HUBO();
   // The paper's 3 m target: the arm's lines cannot hold its 4.85 m/s (line_reach_bound);
-  // 1.5 m ahead needs about 2.6 m/s, which a line can, so there the search decides.
+  // 1.5 m ahead needs about 2.6 m/s, which a line can even within the executable lines'
+  // share of the speeds, so there the search decides.
   ThrowRequest far = paper_executable_preset_request();
   far.budget_ms = 0.0;
   far.max_candidates = 20;
@@ -316,6 +317,15 @@ TEST(ThrowPlanner, NothingFoundSaysWhetherTheSpeedLimitsAloneRuleTheTargetOut) {
   const ThrowPlan q = planner.plan(near);
   ASSERT_EQ(q.status, PlanStatus::kNoCandidate);
   EXPECT_NE(q.why.find("within the joint speed limits alone a line of"), std::string::npos) << q.why;
+  EXPECT_NE(q.why.find("and within the 85 % of them this method's lines use one of"), std::string::npos) << q.why;
+  // 2.7 m ahead (about 4.05 m/s from the best release points): a line within the full
+  // speeds passes one, none within the share the executable lines keep to.
+  ThrowRequest mid = near;
+  mid.p_WT = Vec3(2.7, 0.0, -1.074453 + 0.0285);
+  const ThrowPlan m = planner.plan(mid);
+  ASSERT_EQ(m.status, PlanStatus::kNoCandidate);
+  EXPECT_NE(m.why.find("within the joint speed limits alone a line of"), std::string::npos) << m.why;
+  EXPECT_NE(m.why.find("but not within the 85 % of them"), std::string::npos) << m.why;
   // With a clock too short for the bound, a hint instead of a second of work.
   far.budget_ms = 50.0;
   far.max_candidates = 2000;

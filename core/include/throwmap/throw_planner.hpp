@@ -52,6 +52,11 @@ enum class PlanMethod {
 const char* to_string(PlanMethod method);
 PlanMethod plan_method_from_string(const std::string& s);  // "paper" | "executable"
 
+// The share of every no-load speed the executable method's line may use; the rest is
+// left to the position servo to correct its lag (executable_planner.cpp). `throwmap srm
+// reach --speed-share` bounds lines at the same share.
+inline constexpr double kExecutableLineSpeedShare = 0.85;
+
 struct ThrowRequest {
   PlanMethod method = PlanMethod::kExecutable;
   // Executable method: wall-clock search budget [ms]; 0 = no clock, the search ends by
