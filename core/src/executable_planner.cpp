@@ -10,8 +10,10 @@
 // by another, and reached from the initial pose by a TMP whose accelerations come from
 // the torque limits.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
+#include <string>
 #include <utility>
 
 #include "throw_planner_detail.hpp"
@@ -132,6 +134,21 @@ bool refine_line(const Model& model, const Chain& chain, const ReleaseRequest& r
   return true;
 }
 
+// "N optimised lines came within their shares, then were refused: entry ... (k), ...",
+// the reasons most frequent first.
+std::string refused_statement(int lines, const std::array<int, static_cast<std::size_t>(RejectReason::kCount)>& refused) {
+  std::vector<std::pair<int, std::size_t>> counts;
+  for (std::size_t k = 0; k < refused.size(); ++k)
+    if (refused[k] > 0) counts.emplace_back(-refused[k], k);
+  std::sort(counts.begin(), counts.end());
+  std::string s = std::to_string(lines) + (lines == 1 ? " optimised line came" : " optimised lines came") +
+                  " within the limits' shares, then " + (lines == 1 ? "was" : "were") + " refused:";
+  for (std::size_t n = 0; n < counts.size(); ++n)
+    s += std::string(n ? ", " : " ") + to_string(static_cast<RejectReason>(counts[n].second)) + " (" +
+         std::to_string(-counts[n].first) + ")";
+  return s;
+}
+
 struct Candidate {
   ThrowPlan plan;  // status kOk, commands and report filled
   double score = 0.0;
@@ -198,7 +215,14 @@ void ThrowPlanner::Impl::plan_executable(ThrowPlan& out, int N, Clock::time_poin
   LineProximity proximity;
   if (world.options().mode == CollisionMode::kProxy)
     proximity = [&](const VecX& q) { return near_pairs(world, q, kProximityDistance, moving, scratch); };
-  auto reject = [&](RejectReason why) { ++out.rejected[static_cast<std::size_t>(why)]; };
+  // Rejections of candidates whose line the optimiser brought within its shares (for `why`:
+  // what stops the lines that get that far).
+  std::array<int, static_cast<std::size_t>(RejectReason::kCount)> refused_optimised{};
+  bool line_optimised = false;  // the candidate being tried has such a line
+  auto reject = [&](RejectReason why) {
+    ++out.rejected[static_cast<std::size_t>(why)];
+    if (line_optimised) ++refused_optimised[static_cast<std::size_t>(why)];
+  };
   std::optional<Candidate> best;
   int executable = 0;
   out.stopped_by = "candidates";
@@ -301,6 +325,7 @@ void ThrowPlanner::Impl::plan_executable(ThrowPlan& out, int N, Clock::time_poin
     return ramp_guess(gentlest_ramp(ramp_of, ratio_of), line_q.back(), how);
   };
   auto try_candidate = [&](int i, bool optimise) -> Tried {
+    line_optimised = false;
     SampleRng rng(r.seed, static_cast<std::uint64_t>(i));
     const std::uint32_t s =
         pool[std::min(pool.size() - 1, static_cast<std::size_t>(rng.uniform01() * static_cast<double>(pool.size())))];
@@ -389,6 +414,7 @@ void ThrowPlanner::Impl::plan_executable(ThrowPlan& out, int N, Clock::time_poin
         return Tried::kDone;
       }
       ++out.lines_optimised;
+      line_optimised = true;
       if (!matches_style(r.style, arm_at(line.q[uz(rel)]), line_W[uz(rel)], V.V_W)) {
         reject(RejectReason::kStyleRegion);
         return Tried::kDone;
@@ -635,6 +661,7 @@ void ThrowPlanner::Impl::plan_executable(ThrowPlan& out, int N, Clock::time_poin
       if (out.best_line_ratio > 0.0)
         out.why += "; the best optimised line asks " +
                    std::to_string(out.best_line_ratio).substr(0, 4) + "x the limits' shares";
+      if (out.lines_optimised > 0) out.why += "; " + refused_statement(out.lines_optimised, refused_optimised);
       // The line's reach bound (line_reach_bound.hpp) over the whole map, about a second
       // for 100k samples: only where the budget allows it.
       if (r.explain_bound) {

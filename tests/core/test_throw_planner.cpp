@@ -334,6 +334,44 @@ TEST(ThrowPlanner, NothingFoundSaysWhetherTheSpeedLimitsAloneRuleTheTargetOut) {
   EXPECT_NE(c.why.find("budget_ms 0 adds"), std::string::npos) << c.why;
 }
 
+TEST(ThrowPlanner, NothingFoundListsWhatRefusedTheOptimisedLines) {
+  NEED_HUBO();
+  // Near the arm's reach (about 2 m ahead, a few hundred draws) lines come within their
+  // shares and are then refused; `why` names what refused them, counts that add up to the
+  // plan's lines_optimised and that the plan's own rejection counts contain.
+  bool seen = false;
+  for (const Vec3& p_WT : {Vec3(1.9, -0.3, -1.045953), Vec3(2.0, 0.0, -1.045953)}) {
+    ThrowRequest r;
+    r.p_WT = p_WT;
+    r.budget_ms = 0.0;
+    r.max_candidates = 400;
+    r.explain_bound = false;
+    const ThrowPlan p = planner.plan(r);
+    if (p.status != PlanStatus::kNoCandidate || p.lines_optimised == 0) continue;
+    seen = true;
+    const std::string key = p.lines_optimised == 1 ? "then was refused:" : "then were refused:";
+    const std::size_t at = p.why.find(key);
+    ASSERT_NE(at, std::string::npos) << p.why;
+    // "name (count), name (count)..." up to the next "; " or the end.
+    const std::string list = p.why.substr(at + key.size(), p.why.find("; ", at) - at - key.size());
+    int total = 0;
+    std::size_t pos = 0;
+    while ((pos = list.find('(', pos)) != std::string::npos) {
+      const std::size_t name_end = pos - 1, name_start = list.rfind(' ', name_end - 1) + 1;
+      const std::string name = list.substr(name_start, name_end - name_start);
+      const int count = std::stoi(list.substr(pos + 1));
+      int rejected = -1;
+      for (int k = 0; k < static_cast<int>(RejectReason::kCount); ++k)
+        if (name == to_string(static_cast<RejectReason>(k))) rejected = p.rejected[static_cast<std::size_t>(k)];
+      EXPECT_GE(rejected, count) << name << " in " << p.why;
+      total += count;
+      ++pos;
+    }
+    EXPECT_EQ(total, p.lines_optimised) << p.why;
+  }
+  EXPECT_TRUE(seen) << "no target left optimised lines refused: pick targets nearer the reach";
+}
+
 TEST(ThrowPlanner, ExecutableMethodStatusesAndInputErrors) {
   NEED_HUBO();
   ThrowRequest r = short_executable_request();
