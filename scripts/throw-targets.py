@@ -17,6 +17,15 @@ style, any point with the torso yaw in the chain, from which its speed reaches t
 target), and how many of those got an executable plan, median and p90
 landing error of the simulated throws, and the median plan time. Prints a Markdown
 table; --json for rows.
+
+The bound is as tight as the map is dense: on the planning map its cover lends every
+sample's capability 2 cells of 2 cm around it, which lengthens a held line by up to
+6 cm at either end (about 1 m/s at t_e = 0.1 s). The "dense bound" columns repeat it on
+a map of --bound-samples samples (another seed) with a finer cover (--bound-cell,
+--bound-cover; by default 1 cm cells and 1 of them, lending at most 2 cm), and record its
+premise: the fraction of the planning map's samples at the bound's speed that the dense
+cover contains (`srm reach --probe`; 1 means no gap).
+--add-bounds ROWS adds those columns to the rows of an earlier --json run.
 """
 import math
 import argparse
@@ -42,10 +51,10 @@ def p90(xs):
     return xs[min(len(xs) - 1, int(round(0.9 * (len(xs) - 1))))] if xs else float("nan")
 
 
-def line_bound_reaches(a, glob, map_path, request, speed_share=1.0):
-    """Whether some line the map holds toward the target within the joint speed limits
-    (scaled by speed_share) passes a release point from which its speed reaches the target
-    (`srm reach --target`, the yaw aimed from the request's release point)."""
+def line_bound(a, glob, map_path, request, speed_share=1.0, cover=(), probe=None):
+    """`srm reach --target` toward the request's target (the yaw aimed from its release
+    point), within speed_share of the joint speed limits: its JSON. cover: the
+    --cell/--cover flags (default: srm reach's own); probe: a map for the premise."""
     p, t = request["release_point"], request["target"]
     # The request's style judges the release point by the shoulder, which a torso yaw in
     # the chain moves: then any release point counts.
@@ -54,10 +63,66 @@ def line_bound_reaches(a, glob, map_path, request, speed_share=1.0):
     rc, out, err = run([a.bin, *glob, "srm", "reach", map_path, f"--pitch={request['pitch_deg']}", f"--yaw={yaw}",
                         f"--line-time={request['t_e']}", f"--gravity={request['gravity']}",
                         f"--target={t[0]},{t[1]},{t[2]}", f"--style={style}", f"--speed-share={speed_share}",
-                        "--json"])
+                        *cover, *(["--probe", probe] if probe else []), "--json"])
     if rc != 0:
         sys.exit(f"throw-targets: srm reach failed ({rc}): {err}")
-    return json.loads(out)["target_reached"]
+    return json.loads(out)
+
+
+def line_bound_reaches(a, glob, map_path, request, speed_share=1.0):
+    """Whether some line the map holds toward the target within the joint speed limits
+    (scaled by speed_share) passes a release point from which its speed reaches the target."""
+    return line_bound(a, glob, map_path, request, speed_share)["target_reached"]
+
+
+def dense_bounds(a, glob, maps, request, share):
+    """The dense bound's columns for one target: reached within the speed limits, reached
+    within the lines' share, and the premise at the share's line speed."""
+    cover = [f"--cell={a.bound_cell}", f"--cover={a.bound_cover}"]
+    full = line_bound(a, glob, maps["dense"], request, 1.0, cover)
+    at_share = line_bound(a, glob, maps["dense"], request, share, cover, probe=maps["plan"])
+    return {"dense_bound_reached": full["target_reached"],
+            "dense_bound_share_reached": full["target_reached"] and at_share["target_reached"],
+            "dense_bound_share_line_speed": at_share["line_speed"],
+            "dense_bound_premise": at_share["probe_covered"]}
+
+
+def build_maps(a, glob, chain, tmp, plan_map=True):
+    """The planning map (--samples, the default seed) and the dense bound's map
+    (--bound-samples, seed 2: independent of the planning map, which probes it)."""
+    maps = {"plan": os.path.join(tmp, "map.srm"), "dense": os.path.join(tmp, "dense.srm")}
+    for key, samples, seed in (("plan", a.samples, None), ("dense", a.bound_samples, 2)):
+        if key == "plan" and not plan_map:
+            continue
+        rc, out, err = run([a.bin, *glob, "srm", "build", *chain, "--samples", str(samples),
+                            *(["--seed", str(seed)] if seed is not None else []), "--out", maps[key]])
+        if rc != 0:
+            sys.exit(f"throw-targets: srm build failed ({rc}): {err}")
+    return maps
+
+
+def add_bounds(a, glob, chain, path):
+    """Rows of an earlier --json run with the dense bound's columns, on stdout. The
+    request of each target comes from a paper plan (a few ms: the same release point,
+    pitch, t_e and gravity as the run's plans)."""
+    with open(path) as f:
+        rows = [json.loads(line) for line in f if line.strip()]
+    done = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        maps = build_maps(a, glob, chain, tmp)
+        for row in rows:
+            if row["i"] not in done:
+                req = {"method": "paper", "target": [row["x"], row["y"], FLOOR + BALL_RADIUS], "entry": "step",
+                       "retarget": False}
+                plan_path = os.path.join(tmp, "plan.json")
+                rc, out, err = run([a.bin, *glob, "plan", "--request", "-", "--srm", maps["plan"],
+                                    "--out", plan_path], json.dumps(req))
+                if rc not in (0, 1):
+                    sys.exit(f"throw-targets: plan failed ({rc}): {err}")
+                plan = json.load(open(plan_path))
+                done[row["i"]] = dense_bounds(a, glob, maps, plan["request"], plan["capability"]["line_speed_share"])
+            row.update(done[row["i"]])
+            print(json.dumps(row), flush=True)
 
 
 def main():
@@ -73,7 +138,19 @@ def main():
     ap.add_argument("--bin", default=os.path.join(os.path.dirname(__file__), "..", "build", "cli", "throwmap"))
     ap.add_argument("--json", action="store_true", help="print one JSON row per target and method instead")
     ap.add_argument("--from-jsonl", default="", help="print the table of rows a --json run saved, running nothing")
+    ap.add_argument("--bound-samples", type=int, default=1000000, help="samples of the dense bound's map")
+    ap.add_argument("--bound-cell", type=float, default=0.01, help="the dense bound's cover cell [m]")
+    ap.add_argument("--bound-cover", type=int, default=1,
+                    help="the dense bound's cover, in cells (1 at 1 cm: the tightest whose bound no longer "
+                         "changes from 1M to 3M samples, BENCHMARKS.md)")
+    ap.add_argument("--add-bounds", default="", help="add the dense bound's columns to the rows of a --json run")
     a = ap.parse_args()
+    if a.bound_samples < 1 or not a.bound_cell > 0 or a.bound_cover < 0:
+        sys.exit("throw-targets: --bound-samples must be >= 1, --bound-cell > 0, --bound-cover >= 0")
+    if a.add_bounds:
+        add_bounds(a, ["--root", a.root] if a.root else [], ["--chain-base", a.chain_base] if a.chain_base else [],
+                   a.add_bounds)
+        return
     if a.from_jsonl:
         with open(a.from_jsonl) as f:
             rows = [json.loads(line) for line in f if line.strip()]
@@ -90,10 +167,8 @@ def main():
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         cache = os.path.join(tmp, "srm")
-        map_path = os.path.join(tmp, "map.srm")
-        rc, out, err = run([a.bin, *glob, "srm", "build", *chain, "--samples", str(a.samples), "--out", map_path])
-        if rc != 0:
-            sys.exit(f"throw-targets: srm build failed ({rc}): {err}")
+        maps = build_maps(a, glob, chain, tmp)
+        map_path = maps["plan"]
         for i, (x, y) in enumerate(targets):
             line_capable = None
             for method in ("paper", "executable"):
@@ -113,12 +188,13 @@ def main():
                     # The same bound within the share of the speeds the executable lines use.
                     share = plan["capability"]["line_speed_share"]
                     share_capable = line_capable and line_bound_reaches(a, glob, map_path, plan["request"], share)
+                    dense = dense_bounds(a, glob, maps, plan["request"], share)
                 row = {"i": i, "x": x, "y": y, "method": method, "status": plan["status"],
                        "executable": bool(plan.get("feasible", False)), "plan_ms": plan["plan_ms"],
                        "speed": plan["release"]["speed"],
                        "capability_reached": plan.get("capability", {}).get("reached", 0) > 0,
                        "line_bound_reached": line_capable, "line_bound_share_reached": share_capable,
-                       "landing_error": None}
+                       "landing_error": None, **dense}
                 if plan["status"] == "ok":
                     sim_path = os.path.join(tmp, "sim.json")
                     rc, out, err = run([a.bin, *glob, "simulate", "--plan", plan_path, "--out", sim_path])
@@ -142,8 +218,16 @@ def print_table(rows, title):
     print(title + "\n")
     print("| method | with a trajectory | executable | capability reached (pointwise) | line bound reached "
           "(executable of those) | line bound at the lines' speed share (executable of those) | "
+          "dense bound reached (executable of those) | dense bound at the share (executable of those) | "
           "median landing error [m] | p90 [m] | median plan [ms] |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
+
+    def count(r, key):
+        """"n (executable of those)" of the rows where key holds; "-" for rows saved before it."""
+        if not all(key in x for x in r):
+            return "-"
+        hit = [x for x in r if x[key]]
+        return f"{len(hit)} ({sum(x['executable'] for x in hit)})"
     for method in ("paper", "executable"):
         r = [x for x in rows if x["method"] == method]
         errs = [x["landing_error"] for x in r if x["landing_error"] is not None]
@@ -152,15 +236,16 @@ def print_table(rows, title):
         cap = sum(x["capability_reached"] for x in r) if method == "executable" else None
         line = [x for x in r if x["line_bound_reached"]]
         line_ex = sum(x["executable"] for x in line)
-        # Rows saved before the share column existed: "-".
-        share = [x for x in r if x.get("line_bound_share_reached")]
-        share_col = f"{len(share)} ({sum(x['executable'] for x in share)})" \
-            if all("line_bound_share_reached" in x for x in r) else "-"
         med = statistics.median(errs) if errs else float("nan")
         print(f"| {method} | {sum(x['status'] == 'ok' for x in r)} | {len(ex)} | {cap if cap is not None else '-'} | "
-              f"{len(line)} ({line_ex}) | {share_col} | "
+              f"{len(line)} ({line_ex}) | {count(r, 'line_bound_share_reached')} | {count(r, 'dense_bound_reached')} | "
+              f"{count(r, 'dense_bound_share_reached')} | "
               f"{med:.3f} (executable only: {statistics.median(ex_errs) if ex_errs else float('nan'):.3f}) | {p90(errs):.3f} | "
               f"{statistics.median(x['plan_ms'] for x in r):.1f} |")
+    premise = [x["dense_bound_premise"] for x in rows if "dense_bound_premise" in x]
+    if premise:
+        print(f"\nDense bound's premise (planning-map samples at its speed inside its cover): "
+              f"min {min(premise):.4f}, median {statistics.median(premise):.4f}")
 
 
 if __name__ == "__main__":

@@ -23,13 +23,13 @@ inline const Model& hubo() {
 
 // The Hubo right-arm map the planner works on (Torso -> rightHandGrasp, the seven arm
 // joints, seed 1), sampled on two threads (the map does not depend on the count).
-inline SparseReachableMap hubo_right_arm_srm(const CollisionWorld& world, std::uint64_t samples) {
+inline SparseReachableMap hubo_right_arm_srm(const CollisionWorld& world, std::uint64_t samples, std::uint64_t seed = 1) {
   SrmRequest r;
   r.chain_base = "Torso";
   r.chain_tip = "rightHandGrasp";
   r.active_joints = {"RSP", "RSR", "RSY", "REP", "RWY", "RWR", "RWP"};
   r.samples = samples;
-  r.seed = 1;
+  r.seed = seed;
   SrmBuildOptions o;
   o.threads = 2;
   return build_srm(world, r, o);

@@ -196,5 +196,30 @@ TEST(LineReachBound, TheHuboArmCannotHoldThePapersReleaseSpeed) {
   EXPECT_GE(b.line_speed, 3.18);
 }
 
+TEST(LineReachBound, AFinerCoverIsTighterAndItsPremiseHoldsOnTheHuboArm) {
+  // The default cover lends a sample's capability to cells up to 6 cm away, which
+  // lengthens a held line by that much at either end (1.2 m/s at t_e = 0.1 s); 1 cm cells
+  // and 3 of them lend at most 4 cm. The finer cover is a bound only where it still
+  // contains the fast region: every sample of another map (seed 2) at its line speed lies
+  // inside it (cover_fraction 1), and it stays above the fastest line the planner holds
+  // within the limits' 85 % in the paper's direction (3.30 m/s toward 2.0 m, BENCHMARKS.md).
+  const Model& model = test::hubo();
+  const CollisionWorld world(model, CollisionOptions{}, load_default_acm(model));
+  const SparseReachableMap map = test::hubo_right_arm_srm(world, 100000);
+  const SparseReachableMap probe = test::hubo_right_arm_srm(world, 100000, 2);
+  const Vec3 d(std::cos(M_PI / 4) * std::cos(4 * M_PI / 180), std::cos(M_PI / 4) * std::sin(4 * M_PI / 180),
+               std::sin(M_PI / 4));
+  const ActuatorLimits limits = default_actuator_limits(model);
+  const std::vector<float> c = srm_velocity_capability(model, map, d, limits, 2);
+  const std::vector<float> probe_c = srm_velocity_capability(model, probe, d, limits, 2);
+  const std::vector<Vec3> p = srm_hand_points_W(model, map), probe_p = srm_hand_points_W(model, probe);
+  const LineReachBound coarse = line_reach_bound(p, c, d);
+  const LineReachOptions fine_options = cover_of(0.01, 3);
+  const LineReachBound fine = line_reach_bound(p, c, d, fine_options);
+  EXPECT_LT(fine.line_speed, coarse.line_speed);
+  EXPECT_EQ(cover_fraction(p, c, probe_p, probe_c, fine.line_speed, fine_options), 1.0);
+  EXPECT_GE(0.85 * fine.line_speed, 3.30);
+}
+
 }  // namespace
 }  // namespace throwmap
