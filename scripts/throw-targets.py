@@ -87,13 +87,11 @@ def dense_bounds(a, glob, maps, request, share):
             "dense_bound_premise": at_share["probe_covered"]}
 
 
-def build_maps(a, glob, chain, tmp, plan_map=True):
+def build_maps(a, glob, chain, tmp):
     """The planning map (--samples, the default seed) and the dense bound's map
     (--bound-samples, seed 2: independent of the planning map, which probes it)."""
     maps = {"plan": os.path.join(tmp, "map.srm"), "dense": os.path.join(tmp, "dense.srm")}
     for key, samples, seed in (("plan", a.samples, None), ("dense", a.bound_samples, 2)):
-        if key == "plan" and not plan_map:
-            continue
         rc, out, err = run([a.bin, *glob, "srm", "build", *chain, "--samples", str(samples),
                             *(["--seed", str(seed)] if seed is not None else []), "--out", maps[key]])
         if rc != 0:
@@ -101,12 +99,37 @@ def build_maps(a, glob, chain, tmp, plan_map=True):
     return maps
 
 
-def add_bounds(a, glob, chain, path):
-    """Rows of an earlier --json run with the dense bound's columns, on stdout. The
+def plan(a, cmd, req, plan_path):
+    """`throwmap ... plan` (cmd: its arguments before --request) of one request: the plan's JSON."""
+    rc, out, err = run([a.bin, *cmd, "--request", "-", "--out", plan_path], json.dumps(req))
+    if rc not in (0, 1):
+        sys.exit(f"throw-targets: plan failed ({rc}): {err}")
+    with open(plan_path) as f:
+        return json.load(f)
+
+
+def read_rows(ap, path):
+    """The rows of a --json run; a missing, empty or malformed file is a usage error (exit 2)."""
+    try:
+        with open(path) as f:
+            rows = [json.loads(line) for line in f if line.strip()]
+    except OSError as e:
+        ap.error(f"{path}: {e.strerror}")
+    except json.JSONDecodeError as e:
+        ap.error(f"{path}: not one JSON row per line ({e})")
+    if not rows:
+        ap.error(f"{path}: no rows")
+    for n, row in enumerate(rows, 1):
+        if not isinstance(row, dict) or not all(k in row for k in ("i", "x", "y", "method", "executable")):
+            ap.error(f"{path}: row {n} is not a row of a --json run (needs i, x, y, method, executable)")
+    return rows
+
+
+def add_bounds(a, glob, rows):
+    """rows (of an earlier --json run) with the dense bound's columns, on stdout. The
     request of each target comes from a paper plan (a few ms: the same release point,
     pitch, t_e and gravity as the run's plans)."""
-    with open(path) as f:
-        rows = [json.loads(line) for line in f if line.strip()]
+    chain = ["--chain-base", a.chain_base] if a.chain_base else []
     done = {}
     with tempfile.TemporaryDirectory() as tmp:
         maps = build_maps(a, glob, chain, tmp)
@@ -114,13 +137,8 @@ def add_bounds(a, glob, chain, path):
             if row["i"] not in done:
                 req = {"method": "paper", "target": [row["x"], row["y"], FLOOR + BALL_RADIUS], "entry": "step",
                        "retarget": False}
-                plan_path = os.path.join(tmp, "plan.json")
-                rc, out, err = run([a.bin, *glob, "plan", "--request", "-", "--srm", maps["plan"],
-                                    "--out", plan_path], json.dumps(req))
-                if rc not in (0, 1):
-                    sys.exit(f"throw-targets: plan failed ({rc}): {err}")
-                plan = json.load(open(plan_path))
-                done[row["i"]] = dense_bounds(a, glob, maps, plan["request"], plan["capability"]["line_speed_share"])
+                p = plan(a, [*glob, "plan", "--srm", maps["plan"]], req, os.path.join(tmp, "plan.json"))
+                done[row["i"]] = dense_bounds(a, glob, maps, p["request"], p["capability"]["line_speed_share"])
             row.update(done[row["i"]])
             print(json.dumps(row), flush=True)
 
@@ -146,22 +164,20 @@ def main():
     ap.add_argument("--add-bounds", default="", help="add the dense bound's columns to the rows of a --json run")
     a = ap.parse_args()
     if a.bound_samples < 1 or not a.bound_cell > 0 or a.bound_cover < 0:
-        sys.exit("throw-targets: --bound-samples must be >= 1, --bound-cell > 0, --bound-cover >= 0")
+        ap.error("--bound-samples must be >= 1, --bound-cell > 0, --bound-cover >= 0")
+    glob = ["--root", a.root] if a.root else []
+    chain = ["--chain-base", a.chain_base] if a.chain_base else []
     if a.add_bounds:
-        add_bounds(a, ["--root", a.root] if a.root else [], ["--chain-base", a.chain_base] if a.chain_base else [],
-                   a.add_bounds)
+        add_bounds(a, glob, read_rows(ap, a.add_bounds))
         return
     if a.from_jsonl:
-        with open(a.from_jsonl) as f:
-            rows = [json.loads(line) for line in f if line.strip()]
+        rows = read_rows(ap, a.from_jsonl)
         print_table(rows, f"{len(rows) // 2} targets from {a.from_jsonl}")
         return
     if a.n < 1:
-        sys.exit("throw-targets: --n must be >= 1")
+        ap.error("--n must be >= 1")
     if a.max_candidates < 0:
-        sys.exit("throw-targets: --max-candidates must be >= 0")
-    glob = ["--root", a.root] if a.root else []
-    chain = ["--chain-base", a.chain_base] if a.chain_base else []
+        ap.error("--max-candidates must be >= 0")
     rng = random.Random(a.seed)
     targets = [(rng.uniform(1.5, 4.0), rng.uniform(-1.5, 1.5)) for _ in range(a.n)]
     rows = []
@@ -178,24 +194,21 @@ def main():
                 if method == "paper":
                     req.update({"entry": "step", "retarget": False})
                 plan_path = os.path.join(tmp, "plan.json")
-                rc, out, err = run([a.bin, *glob, "plan", *chain, "--request", "-", "--srm-cache", cache,
-                                    "--srm-samples", str(a.samples), "--out", plan_path], json.dumps(req))
-                if rc not in (0, 1):
-                    sys.exit(f"throw-targets: plan failed ({rc}): {err}")
-                plan = json.load(open(plan_path))
+                p = plan(a, [*glob, "plan", *chain, "--srm-cache", cache, "--srm-samples", str(a.samples)], req,
+                         plan_path)
                 if line_capable is None:
-                    line_capable = line_bound_reaches(a, glob, map_path, plan["request"])
+                    line_capable = line_bound_reaches(a, glob, map_path, p["request"])
                     # The same bound within the share of the speeds the executable lines use.
-                    share = plan["capability"]["line_speed_share"]
-                    share_capable = line_capable and line_bound_reaches(a, glob, map_path, plan["request"], share)
-                    dense = dense_bounds(a, glob, maps, plan["request"], share)
-                row = {"i": i, "x": x, "y": y, "method": method, "status": plan["status"],
-                       "executable": bool(plan.get("feasible", False)), "plan_ms": plan["plan_ms"],
-                       "speed": plan["release"]["speed"],
-                       "capability_reached": plan.get("capability", {}).get("reached", 0) > 0,
+                    share = p["capability"]["line_speed_share"]
+                    share_capable = line_capable and line_bound_reaches(a, glob, map_path, p["request"], share)
+                    dense = dense_bounds(a, glob, maps, p["request"], share)
+                row = {"i": i, "x": x, "y": y, "method": method, "status": p["status"],
+                       "executable": bool(p.get("feasible", False)), "plan_ms": p["plan_ms"],
+                       "speed": p["release"]["speed"],
+                       "capability_reached": p.get("capability", {}).get("reached", 0) > 0,
                        "line_bound_reached": line_capable, "line_bound_share_reached": share_capable,
                        "landing_error": None, **dense}
-                if plan["status"] == "ok":
+                if p["status"] == "ok":
                     sim_path = os.path.join(tmp, "sim.json")
                     rc, out, err = run([a.bin, *glob, "simulate", "--plan", plan_path, "--out", sim_path])
                     if rc not in (0, 1):

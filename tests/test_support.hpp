@@ -22,7 +22,7 @@ inline const Model& hubo() {
 }
 
 // The Hubo right-arm map the planner works on (Torso -> rightHandGrasp, the seven arm
-// joints, seed 1), sampled on two threads (the map does not depend on the count).
+// joints, seed 1 unless given), sampled on two threads (the map does not depend on the count).
 inline SparseReachableMap hubo_right_arm_srm(const CollisionWorld& world, std::uint64_t samples, std::uint64_t seed = 1) {
   SrmRequest r;
   r.chain_base = "Torso";
